@@ -30,6 +30,8 @@ COMMAND_MODULES = [
     "hapsuit.commands.run",
     "hapsuit.commands.sim_suit",
     "hapsuit.commands.demo",
+    "hapsuit.commands.replay",
+    "hapsuit.commands.export",
 ]
 
 

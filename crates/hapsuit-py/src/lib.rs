@@ -20,6 +20,7 @@ mod teleop;
 // --- live system ---
 mod proto;
 mod pipeline;
+mod replay;
 mod runtime;
 mod sim_suit;
 
@@ -41,6 +42,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- live system ---
     proto::register(m)?;
     pipeline::register(m)?;
+    replay::register(m)?;
     runtime::register(m)?;
     sim_suit::register(m)?;
 

@@ -1,7 +1,8 @@
 //! The simulated suit (`hapsuit sim-suit`, spec/sim-suit.md): the simulated subject going
 //! through the calibration protocol and a pick-and-place task, played as the suit's boards on the
 //! wire protocol: IMU boards, haptic boards running the coupling loop against the set-points they
-//! receive, each on its own clock and socket, through an impaired network.
+//! receive, each on its own clock and socket, through an impaired network. For tests, [`stepped`]
+//! plays the subject straight into an in-process pipeline on a stepped clock.
 
 pub mod board_clock;
 pub mod hand_ik;
@@ -11,6 +12,7 @@ pub mod scene;
 pub mod haptic_board;
 pub mod imu_board;
 pub mod run;
+pub mod stepped;
 pub mod truth;
 pub mod world;
 

@@ -183,6 +183,12 @@ pub struct Pipeline {
     last_tick_us: Option<i64>,
     /// Segments whose sensor the calibration mounted (the needed ones).
     needed: Vec<Segment>,
+    /// What a recording needs to replay the run: the receiver's session seed, the key's id, and
+    /// each sensor's IMU settings as last recorded.
+    session_seed: u32,
+    key_id: String,
+    recorded_settings: [Option<hapsuit_proto::ImuSettings>; 7],
+    recording_error: Option<RecordingError>,
 }
 
 fn empty_arm() -> ArmState {
@@ -203,6 +209,7 @@ impl Pipeline {
     ) -> Result<Self, PipelineError> {
         let est = build(params.method, &params.filter_params).map_err(PipelineError::Filter)?;
         let teleop = Teleop::baxter(urdf_text, &params.human, params.table_z_m, 1.0 / params.rate_hz)?;
+        let key_id = crate::replay::params::key_id(&key);
         Ok(Self {
             robot_joint_names: [teleop.arms[0].model.joint_names().to_vec(), teleop.arms[1].model.joint_names().to_vec()],
             receiver: Receiver::new(key, params.receiver.clone(), session_seed),
@@ -225,12 +232,18 @@ impl Pipeline {
             prev_x_g_m: [None; 2],
             last_tick_us: None,
             needed: Vec::with_capacity(7),
+            session_seed,
+            key_id,
+            recorded_settings: [None; 7],
+            recording_error: None,
             params,
         })
     }
 
     /// Records the run from now on into `recorder`, starting with the robot's URDF.
     pub fn record_to(&mut self, mut recorder: Recorder, t_us: i64, urdf_text: &str) -> Result<(), PipelineError> {
+        let json = crate::replay::params::to_json(&self.params, self.session_seed, &self.key_id, self.view.ticks, self.receiver.boards().len());
+        record::params(&mut recorder, t_us, &json)?;
         recorder.robot_description(t_us, urdf_text)?;
         self.recorder = Some(recorder);
         Ok(())
@@ -251,6 +264,7 @@ impl Pipeline {
 
     pub fn emergency_stop(&mut self, on: bool) {
         self.estop = on;
+        self.record_event(serde_json::json!({"event": "estop", "on": on}));
     }
 
     pub fn estop(&self) -> bool {
@@ -260,12 +274,30 @@ impl Pipeline {
     /// A clutch press from the operator's console (the boards' clutch input does the same).
     pub fn clutch_press(&mut self) {
         self.clutch_pressed = true;
+        self.record_event(serde_json::json!({"event": "clutch"}));
+    }
+
+    /// Starts (or restarts) the live calibration at `now_us` (recorded, unlike a direct
+    /// `calibration.start`, so that a replay starts it at the same place).
+    pub fn start_calibration(&mut self, now_us: i64) {
+        self.calibration.start(now_us);
+        self.record_event(serde_json::json!({"event": "calibration_start", "t_us": now_us}));
+    }
+
+    /// An operator's command into the recording, stamped with the newest tick's time; a write
+    /// error is returned by the next tick.
+    fn record_event(&mut self, event: serde_json::Value) {
+        if let Some(rec) = &mut self.recorder {
+            if let Err(e) = record::event(rec, self.view.t_us, &event) {
+                self.recording_error.get_or_insert(e);
+            }
+        }
     }
 
     /// One datagram read at `arrival_us` on the pipeline clock.
     pub fn datagram(&mut self, bytes: &[u8], from: SocketAddr, arrival_us: i64) -> Result<Incoming, PipelineError> {
         if let Some(rec) = &mut self.recorder {
-            record::raw(rec, arrival_us, bytes)?;
+            record::raw(rec, arrival_us, from, bytes)?;
         }
         let t0 = Instant::now();
         let incoming = self.receiver.datagram(bytes, from, arrival_us);
@@ -275,6 +307,10 @@ impl Pipeline {
                 Payload::Imu(imu) => {
                     let Some(seg) = imu_segment(*board_id) else { return Ok(incoming) };
                     let t1 = Instant::now();
+                    if let (Some(rec), false) = (&mut self.recorder, self.recorded_settings[seg.index()] == Some(imu.settings)) {
+                        record::imu_settings(rec, seg.index(), *arrival_us, &imu.settings)?;
+                        self.recorded_settings[seg.index()] = Some(imu.settings);
+                    }
                     // A new session is a board that restarted: its stream (and clock) starts over.
                     if self.session[seg.index()] != packet.header.session {
                         self.session[seg.index()] = packet.header.session;
@@ -340,11 +376,21 @@ impl Pipeline {
     pub fn tick(&mut self, now_us: i64) -> Result<(), PipelineError> {
         let dt_s = self.last_tick_us.map_or(1.0 / self.params.rate_hz, |t| ((now_us - t) as f64 * 1e-6).max(1e-6));
         self.last_tick_us = Some(now_us);
+        if let Some(e) = self.recording_error.take() {
+            return Err(e.into());
+        }
+        if let Some(rec) = &mut self.recorder {
+            record::tick(rec, now_us, self.view.ticks)?;
+        }
         self.receiver.poll(now_us);
         // Board (re)connections show in the sessions of their data (see `datagram`).
         self.receiver.take_events().for_each(drop);
         let had_calibration = self.calibration.result.is_some();
+        let phase_before = self.recorder.is_some().then(|| self.calibration.phase.clone());
         self.calibration.tick(now_us, &self.sensors);
+        if let (Some(rec), Some(before)) = (&mut self.recorder, &phase_before) {
+            record::calibration_step(rec, now_us, before, &self.calibration.phase, self.calibration.result.as_ref())?;
+        }
         if !had_calibration && self.calibration.result.is_some() && self.params.engage_after_calibration {
             self.clutch_pressed = true;
         }
@@ -385,8 +431,19 @@ impl Pipeline {
             if let Some(q) = &self.view.q_human_rad[k] {
                 record::human_arm(rec, side, now_us, q)?;
             }
+            if let Some(p) = self.view.wrist_torso_m[k] {
+                record::wrist(rec, side, now_us, p)?;
+            }
             let m = &self.measured[k];
             record::robot_arm(rec, side, now_us, &self.robot_joint_names[k], &m.q_rad, &m.dq_rad_s)?;
+            record::gripper(rec, side, now_us, m.gripper_opening_m, m.gripper_force_n)?;
+            // What `drive` and `haptics` commanded at this tick.
+            if self.view.hold.is_none() && self.teleop.engaged(k) {
+                record::robot_command(rec, side, now_us, &self.robot_joint_names[k], &self.teleop.arms[k].q_cmd_rad)?;
+            }
+            if let (false, Some(x_f)) = (self.holding, self.pinch[k].x_f_m) {
+                record::gripper_command(rec, side, now_us, self.params.finger_map.finger_to_gripper(x_f))?;
+            }
             if let Some(x_f) = self.pinch[k].x_f_m {
                 let x_g = self.params.finger_map.gripper_to_finger(m.gripper_opening_m);
                 record::haptic(rec, side, now_us, self.pinch[k].force_cmd_n, x_f, x_g)?;

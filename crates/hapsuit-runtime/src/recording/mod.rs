@@ -13,7 +13,9 @@
 //! - [`writer`]: the [`Recorder`].
 //! - [`sink`]: a recorder on its own thread behind a bounded queue ([`RecordingSink`]).
 //! - [`reader`]: reading a recording back, finished or cut short.
+//! - [`decode`]: its messages read back from their ROS 1 bytes.
 
+pub mod decode;
 pub mod reader;
 pub mod ros1;
 pub mod schemas;

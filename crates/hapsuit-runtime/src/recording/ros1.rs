@@ -153,6 +153,20 @@ pub fn haptic_force(out: &mut Vec<u8>, t_us: i64, h: &HapticSample) {
     f64_(out, h.x_g_m);
 }
 
+/// `geometry_msgs/PointStamped`.
+pub fn point_stamped(out: &mut Vec<u8>, t_us: i64, frame_id: &str, p: [f64; 3]) {
+    header(out, t_us, frame_id);
+    vector3(out, p);
+}
+
+/// `hapsuit_msgs/Tick`: one tick of the pipeline, its index since the recording began and why the
+/// robot held at it (empty: it did not).
+pub fn tick(out: &mut Vec<u8>, t_us: i64, index: u64, hold: &str) {
+    header(out, t_us, "");
+    out.extend_from_slice(&index.to_le_bytes());
+    string(out, hold);
+}
+
 /// `hapsuit_msgs/RawPacket`.
 pub fn raw_packet(out: &mut Vec<u8>, arrival_us: i64, source: &str, data: &[u8]) {
     header(out, arrival_us, "");

@@ -110,8 +110,30 @@ pub const RAW_PACKET: MessageSchema = MessageSchema {
     ),
 };
 
+pub const POINT_STAMPED: MessageSchema = MessageSchema {
+    name: "geometry_msgs/PointStamped",
+    definition: concat!(
+        "Header header\ngeometry_msgs/Point point",
+        sep!("std_msgs/Header"),
+        header!(),
+        sep!("geometry_msgs/Point"),
+        vector3!()
+    ),
+};
+
+pub const TICK: MessageSchema = MessageSchema {
+    name: "hapsuit_msgs/Tick",
+    definition: concat!(
+        "# One tick of the live pipeline at header.stamp (the body solver's instant): its index\n",
+        "# since the recording began, and why the robot held at it (empty when it did not).\n",
+        "Header header\nuint64 index\nstring hold",
+        sep!("std_msgs/Header"),
+        header!()
+    ),
+};
+
 /// Every schema, for listing and tests.
-pub const ALL: [MessageSchema; 7] = [
+pub const ALL: [MessageSchema; 9] = [
     STRING,
     JOINT_STATE,
     IMU,
@@ -119,6 +141,8 @@ pub const ALL: [MessageSchema; 7] = [
     TF_MESSAGE,
     HAPTIC_FORCE,
     RAW_PACKET,
+    POINT_STAMPED,
+    TICK,
 ];
 
 #[cfg(test)]
@@ -157,7 +181,7 @@ mod tests {
                     .unwrap()
                     .trim_end_matches("[]")
                     .trim_end_matches("[9]");
-                let builtin = ["uint8", "uint32", "float64", "string", "time"].contains(&ty);
+                let builtin = ["uint8", "uint32", "uint64", "float64", "string", "time"].contains(&ty);
                 let known = defined
                     .iter()
                     .any(|d| *d == ty || d.ends_with(&format!("/{ty}")));

@@ -288,6 +288,27 @@ impl Recorder {
         self.write_scratch(topic, schemas::HAPTIC_FORCE, t_us)
     }
 
+    /// A `std_msgs/String` on `topic` (the run's parameters, operator events: JSON text).
+    pub fn text(&mut self, topic: &str, t_us: i64, text: &str) -> Result<(), RecordingError> {
+        self.scratch.clear();
+        ros1::string_msg(&mut self.scratch, text);
+        self.write_scratch(topic, schemas::STRING, t_us)
+    }
+
+    /// A `geometry_msgs/PointStamped` on `topic` (a wrist position).
+    pub fn point(&mut self, topic: &str, t_us: i64, frame_id: &str, p: [f64; 3]) -> Result<(), RecordingError> {
+        self.scratch.clear();
+        ros1::point_stamped(&mut self.scratch, t_us, frame_id, p);
+        self.write_scratch(topic, schemas::POINT_STAMPED, t_us)
+    }
+
+    /// A `hapsuit_msgs/Tick` on `topic`.
+    pub fn tick(&mut self, topic: &str, t_us: i64, index: u64, hold: &str) -> Result<(), RecordingError> {
+        self.scratch.clear();
+        ros1::tick(&mut self.scratch, t_us, index, hold);
+        self.write_scratch(topic, schemas::TICK, t_us)
+    }
+
     /// A datagram as received (`hapsuit_msgs/RawPacket`), for replay.
     pub fn raw_packet(
         &mut self,

@@ -1,0 +1,137 @@
+//! The simulated subject played straight into an in-process live pipeline on a stepped clock:
+//! each IMU board's packet (the subject's exact signals as raw MPU-9250 readings, no sensor
+//! errors) handed to `Pipeline::datagram` 2 ms before each 10 ms tick, the live calibration on
+//! the subject's own N/T/F protocol, then the operator's clutch press, an emergency stop and its
+//! release and a second clutch press during the task, against the simulated Baxter. No sockets,
+//! no threads and no wall clock: the same run every time, about 40× faster than real time. It
+//! makes recordings for the replay and export tests (`hapsuit._core.record_stepped_run`).
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+use hapsuit_core::arm::Side;
+use hapsuit_core::orientation::Method;
+use hapsuit_proto::{
+    decode, encode_to_array, AccelRange, BoardAction, BoardLink, BoardLinkParams, Capabilities, FirmwareVersion, GyroRange, ImuPacket,
+    ImuSettings, Packet, Payload, SuitKey, Window,
+};
+use hapsuit_runtime::pipeline::boards::imu_board;
+use hapsuit_runtime::pipeline::sim_backend::SimBackend;
+use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
+use hapsuit_runtime::recording::{Recorder, RecorderOptions};
+use hapsuit_sim::imu::{exact_signals, EarthField};
+use hapsuit_sim::robot_world::{SimBaxter, SimBaxterParams};
+use hapsuit_sim::subject::{Scenario, SubjectBody, Timeline};
+use rand::SeedableRng;
+use rand_xorshift::XorShiftRng;
+
+use super::imu_board::raw_sample;
+
+/// The pipeline clock at the start [µs] (a date in 2025, as a live run's Unix time would be).
+pub const T0_US: i64 = 1_765_000_000_000_000;
+const TICK_US: i64 = 10_000;
+/// The subject's protocol: 3 s still and 22 s of warm-up before the N-pose.
+const WARM_UP_S: f64 = 25.0;
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct SteppedRun {
+    pub seed: u64,
+    pub scenario: Scenario,
+    /// Length of the task after the calibration protocol [s].
+    pub task_s: f64,
+    pub method: Method,
+    pub key: SuitKey,
+    pub urdf_text: String,
+    /// Where to record (`NAME.mcap`), if anywhere.
+    pub record: Option<PathBuf>,
+}
+
+/// What it did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SteppedReport {
+    pub ticks: u64,
+    pub calibrated_at_s: Option<f64>,
+    /// Ticks at which each arm was commanded.
+    pub commanded_ticks: [u64; 2],
+    pub recording: Option<PathBuf>,
+}
+
+fn encoded(p: &Packet, key: &SuitKey) -> Vec<u8> {
+    let (b, n) = encode_to_array(p, key).expect("the suit's packets encode");
+    b[..n].to_vec()
+}
+
+/// Runs it; `on_tick(tick, ticks)` after each tick (a caller may stop the process there).
+pub fn run_stepped(run: &SteppedRun, on_tick: &mut dyn FnMut(u64, u64)) -> Result<SteppedReport, String> {
+    let mut rng = XorShiftRng::seed_from_u64(run.seed);
+    let body = SubjectBody::random(&mut rng);
+    let timeline = Timeline::new(&mut rng, run.scenario, run.task_s);
+    let field = EarthField::new(48.0, 1.1);
+    let mut params = PipelineParams::new([body.arm(Side::Left), body.arm(Side::Right)], SimBaxterParams::default().table_z_m);
+    params.method = run.method;
+    params.calibration.warm_up_s = WARM_UP_S;
+    let sim = SimBaxter::new(&run.urdf_text, SimBaxterParams::default()).map_err(|e| e.to_string())?;
+    let mut p = Pipeline::new(params, run.key.clone(), 0x5EED ^ run.seed as u32, &run.urdf_text, Box::new(SimBackend::new(sim))).map_err(|e| e.to_string())?;
+    if let Some(path) = &run.record {
+        let rec = Recorder::create(path, RecorderOptions::default()).map_err(|e| e.to_string())?;
+        p.record_to(rec, T0_US, &run.urdf_text).map_err(|e| e.to_string())?;
+    }
+    let settings = ImuSettings { gyro_range: GyroRange::Dps2000, accel_range: AccelRange::G16, ..Default::default() };
+    let firmware = FirmwareVersion { major: 1, minor: 0, patch: 0 };
+    let mut boards: Vec<(usize, BoardLink, SocketAddr)> = body
+        .sensors
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let id = imu_board(s.segment);
+            let link = BoardLink::new(id, firmware, Capabilities(Capabilities::IMU), 77 + u64::from(id), BoardLinkParams::default());
+            (k, link, SocketAddr::from(([127, 0, 0, 1], 42_000 + u16::from(id))))
+        })
+        .collect();
+    let err = |e: hapsuit_runtime::pipeline::PipelineError| e.to_string();
+    for (_, link, addr) in &mut boards {
+        let BoardAction::SendHello(hello) = link.poll(1) else { return Err("a new board link says Hello first".into()) };
+        p.datagram(&encoded(&hello, &run.key), *addr, T0_US).map_err(err)?;
+        let welcome: Vec<_> = p.receiver.take_outgoing().collect();
+        let packet = decode(welcome[0].data(), &run.key).map_err(|e| e.to_string())?;
+        link.on_packet(&packet, 2).map_err(|e| e.to_string())?;
+    }
+    p.start_calibration(T0_US);
+    let ticks = (timeline.duration_s() * 1e6) as i64 / TICK_US - 2;
+    let mut report = SteppedReport { ticks: 0, calibrated_at_s: None, commanded_ticks: [0; 2], recording: None };
+    let mut calibrated_at: Option<i64> = None;
+    for i in 1..=ticks {
+        let t_s = (i * TICK_US) as f64 * 1e-6;
+        let t_us = T0_US + i * TICK_US;
+        for (k, link, addr) in &mut boards {
+            let e = exact_signals(&body, &timeline, &field, *k, t_s);
+            let board_t = (i * TICK_US) as u64 + 1_000_000;
+            let sample = raw_sample(&settings, board_t, e.gyr_rad_s.into(), e.acc_m_s2.into(), e.mag_ut.into());
+            let imu = ImuPacket { settings, samples: Window::from_slice(&[sample]).expect("one sample fits") };
+            let packet = link.outgoing(Payload::Imu(imu), board_t).map_err(|e| e.to_string())?;
+            p.datagram(&encoded(&packet, &run.key), *addr, t_us - 2_000).map_err(err)?;
+        }
+        // The operator: the clutch 1 s after the calibration; 3 s later an emergency stop,
+        // released after 0.5 s, and the clutch again (in ticks since the calibration).
+        match calibrated_at.map(|at| i - at) {
+            Some(100 | 460) => p.clutch_press(),
+            Some(400) => p.emergency_stop(true),
+            Some(450) => p.emergency_stop(false),
+            _ => {}
+        }
+        p.tick(t_us).map_err(err)?;
+        p.receiver.take_outgoing().for_each(drop);
+        if calibrated_at.is_none() && p.calibration.result.is_some() {
+            calibrated_at = Some(i);
+            report.calibrated_at_s = Some(t_s);
+        }
+        for k in 0..2 {
+            report.commanded_ticks[k] += u64::from(p.view.hold.is_none() && p.teleop.engaged(k));
+        }
+        report.ticks += 1;
+        on_tick(report.ticks, ticks as u64);
+    }
+    report.recording = p.finish_recording().map_err(err)?;
+    Ok(report)
+}
