@@ -29,6 +29,9 @@ pub struct Recording {
 /// read at all or is not MCAP.
 pub fn read_recording(path: &Path) -> Result<Recording, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(format!("{}: not an MCAP file (it does not begin with MCAP's magic bytes)", path.display()));
+    }
     let stream = mcap::MessageStream::new_with_options(&bytes, Options::IgnoreEndMagic.into())
         .map_err(|e| format!("{}: not an MCAP file: {e}", path.display()))?;
     let mut messages = Vec::new();

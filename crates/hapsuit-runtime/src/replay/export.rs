@@ -19,9 +19,9 @@ use hapsuit_core::session::imu_csv::{write_imu_csv, ImuSeries};
 use hapsuit_core::session::meta::{Phase, SensorInfo, SessionMeta, Subject};
 
 use super::inputs::{Event, Input, RecordedInputs};
-use super::ReplayError;
+use super::{read, ReplayError};
 use crate::pipeline::record::{CALIBRATION_TOPIC, DEVICE_TOPICS, HUMAN_TOPICS, IMU_TOPICS, MAG_TOPICS, WRIST_TOPICS};
-use crate::recording::{decode, read_recording, Recording};
+use crate::recording::{decode, Recording};
 
 /// The folder's files and what went into them.
 #[derive(Debug, Clone, PartialEq)]
@@ -97,7 +97,7 @@ fn phases(path: &Path, rec: &Recording, inputs: &RecordedInputs, last_sample_us:
 
 /// Reads the recording at `path` and makes the session's files.
 pub fn export(path: &Path) -> Result<SessionExport, ReplayError> {
-    let rec = read_recording(path).map_err(|m| bad(path, m))?;
+    let rec = read(path)?;
     let inputs = RecordedInputs::from_recording(path, &rec)?;
     let mut series: Vec<ImuSeries> = Segment::ALL.iter().map(|s| ImuSeries::new(&s.name())).collect();
     let mut mags: Vec<HashMap<i64, [f64; 3]>> = vec![HashMap::new(); 7];

@@ -24,7 +24,7 @@ pub mod inputs;
 pub mod params;
 pub mod run;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 pub use compare::{Comparison, Kind, KindDiff};
 pub use export::{export, SessionExport};
@@ -33,9 +33,17 @@ pub use run::{replay, ReplayOptions, ReplayReport};
 /// Why a recording could not be replayed or exported.
 #[derive(Debug, thiserror::Error)]
 pub enum ReplayError {
+    /// The file cannot be read as a recording at all (the message names it).
+    #[error("{0}")]
+    Read(String),
     /// The file, and what is wrong with it or what was expected of it.
     #[error("{}: {message}", path.display())]
     File { path: PathBuf, message: String },
     #[error("{}: replaying it: {source}", path.display())]
     Pipeline { path: PathBuf, source: crate::pipeline::PipelineError },
+}
+
+/// Reads the recording at `path`, finished or cut short.
+fn read(path: &Path) -> Result<crate::recording::Recording, ReplayError> {
+    crate::recording::read_recording(path).map_err(ReplayError::Read)
 }

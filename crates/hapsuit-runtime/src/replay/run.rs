@@ -10,9 +10,9 @@ use super::backend::RecordedRobot;
 use super::compare::{compare, Comparison, Estimates};
 use super::inputs::{Event, Input, RecordedInputs};
 use super::params::key_id;
-use super::ReplayError;
+use super::{read, ReplayError};
 use crate::pipeline::Pipeline;
-use crate::recording::{read_recording, Recorder, RecorderOptions};
+use crate::recording::{Recorder, RecorderOptions};
 
 /// How to replay.
 #[derive(Debug, Clone)]
@@ -48,7 +48,7 @@ fn bad(path: &Path, message: impl Into<String>) -> ReplayError {
 /// Replays the recording at `path` with the suit's `key`; `progress(done, total)` is called as the
 /// inputs go through (every few thousand, and at the end).
 pub fn replay(path: &Path, key: SuitKey, options: &ReplayOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<ReplayReport, ReplayError> {
-    let recording = read_recording(path).map_err(|message| bad(path, message))?;
+    let recording = read(path)?;
     let recorded = RecordedInputs::from_recording(path, &recording)?;
     let run = &recorded.run;
     let given = key_id(&key);
@@ -91,7 +91,7 @@ pub fn replay(path: &Path, key: SuitKey, options: &ReplayOptions, progress: &mut
     }
     progress(total, total);
     let out = pipeline.finish_recording().map_err(pipeline_err)?.expect("recording to the new file");
-    let replayed = read_recording(&out).map_err(|message| bad(&out, message))?;
+    let replayed = read(&out)?;
     let before = Estimates::from_recording(&recording).map_err(|m| bad(path, m))?;
     let after = Estimates::from_recording(&replayed).map_err(|m| bad(&out, m))?;
     let note = (!recording.complete).then(|| {
