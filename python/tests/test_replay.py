@@ -167,6 +167,8 @@ def test_bad_files_and_keys_are_named(work, stepped, capsys):
     msg = error("replay", str(stepped), "--key", str(other))
     assert "stepped.mcap: recorded with the suit key whose id is" in msg and "--suit NAME or --key FILE" in msg
     assert "must end in .mcap" in error("replay", str(stepped), *key, "--out", str(work / "out.bag"))
+    assert "would overwrite the recording replayed" in error("replay", str(stepped), *key, "--out", str(stepped))
+    assert stepped.exists()
     assert not (work / "s2").exists()
 
 

@@ -1,8 +1,10 @@
 //! The MCAP recording of a live run, in schemas Foxglove shows without set-up: ROS 1 messages
 //! (`ros1msg` schemas, `ros1` encoding) for transforms (`tf2_msgs/TFMessage` on `/tf`), joint
-//! states, IMU samples, magnetic field, the URDF (`std_msgs/String` on `/robot_description`), and
-//! two hapsuit messages defined inline (`hapsuit_msgs/HapticForce`, `hapsuit_msgs/RawPacket`), which
-//! Foxglove decodes from the definitions the file carries.
+//! states, IMU samples, magnetic field, points (`geometry_msgs/PointStamped`), the URDF and JSON
+//! texts (`std_msgs/String`), and three hapsuit messages defined inline
+//! (`hapsuit_msgs/HapticForce`, `hapsuit_msgs/RawPacket`, `hapsuit_msgs/Tick`), which Foxglove
+//! decodes from the definitions the file carries. What the live pipeline writes on which topic is
+//! spec/recording.md (`crate::pipeline::record`).
 //!
 //! A recording is written to `NAME.mcap.part` in zstd chunks, each closed and flushed to the file
 //! every half second of pipeline time (or every N messages), and renamed to `NAME.mcap` when it is

@@ -48,6 +48,10 @@ fn bad(path: &Path, message: impl Into<String>) -> ReplayError {
 /// Replays the recording at `path` with the suit's `key`; `progress(done, total)` is called as the
 /// inputs go through (every few thousand, and at the end).
 pub fn replay(path: &Path, key: SuitKey, options: &ReplayOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<ReplayReport, ReplayError> {
+    let same_file = |a: &Path, b: &Path| a.canonicalize().ok().zip(b.canonicalize().ok()).is_some_and(|(a, b)| a == b);
+    if same_file(path, &options.out) {
+        return Err(bad(&options.out, "the replay's recording would overwrite the recording replayed: give another name"));
+    }
     let recording = read(path)?;
     let recorded = RecordedInputs::from_recording(path, &recording)?;
     let run = &recorded.run;
