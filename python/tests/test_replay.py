@@ -12,6 +12,7 @@ import json
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import pytest
@@ -162,6 +163,14 @@ def test_bad_files_and_keys_are_named(work, stepped, capsys):
     bare.finish()
     msg = error("replay", str(work / "bare.mcap"), *key)
     assert "bare.mcap: no /hapsuit/params message" in msg
+    # A recording started while the pipeline was running cannot be replayed from its start.
+    pipe = _core.LivePipeline(read_urdf(baxter_urdf_path()), KEY, port=0, clock_scale=10.0, host="127.0.0.1")
+    pipe.start(None)
+    time.sleep(0.2)
+    pipe.record(work / "late.mcap")
+    time.sleep(0.1)
+    pipe.stop()
+    assert "late.mcap: the recording began after the pipeline had run" in error("replay", str(work / "late.mcap"), *key)
     other = work / "other.key"
     pairing.write_key(other, bytes(32))
     msg = error("replay", str(stepped), "--key", str(other))

@@ -67,6 +67,28 @@ fn a_recorded_run_replays_to_the_same_estimates_and_exports() {
     }
     println!("{note}");
 
+    // The finished file cut at any byte (a disk that filled up, a copy stopped half-way): what can
+    // be read replays the same, or the error says what is wrong.
+    let bytes = std::fs::read(&path).unwrap();
+    for percent in [2, 35, 70, 99] {
+        let piece = d.join(format!("piece{percent}.mcap"));
+        std::fs::write(&piece, &bytes[..bytes.len() * percent / 100]).unwrap();
+        match replay(&piece, key.clone(), &ReplayOptions { method: None, out: d.join("piece_again.mcap") }, &mut |_, _| {}) {
+            Ok(rep) => {
+                assert!(!rep.complete && rep.note.is_some(), "{percent} %");
+                for (kind, k) in &rep.comparison.kinds {
+                    assert_eq!(k.only_recorded, 0, "{percent} %: {kind:?}");
+                    assert!(k.max_abs <= 1e-9, "{percent} %: {kind:?}: {k:?}");
+                }
+            }
+            Err(e) => {
+                let e = e.to_string();
+                assert!(percent < 10 && e.contains(&format!("piece{percent}.mcap")), "{percent} %: {e}");
+                println!("cut at {percent} %: {e}");
+            }
+        }
+    }
+
     // Another method: new estimates, compared with the recorded ones.
     let rep = replay(&path, key, &ReplayOptions { method: Some(Method::Paper), out: d.join("paper.mcap") }, &mut |_, _| {}).unwrap();
     let q = rep.comparison.get(Kind::SensorQuaternion);

@@ -97,8 +97,10 @@ impl RecordedInputs {
                 inputs.push(Input::Event(event(&text).map_err(|e| bad(path, format!("message {i} on {EVENTS_TOPIC}: {e}")))?));
             } else if topic == TICK_TOPIC {
                 let (t_us, index, _) = decode::tick(&m.data).map_err(at)?;
-                if index != robot.len() as u64 {
-                    return Err(bad(path, format!("message {i} on {TICK_TOPIC}: tick {index} where tick {} was expected (ticks are numbered from 0)", robot.len())));
+                // Ticks are numbered on from those the pipeline had run when the recording began.
+                let expected = run.as_ref().map_or(0, |r: &RecordedRun| r.ticks_before) + robot.len() as u64;
+                if index != expected {
+                    return Err(bad(path, format!("message {i} on {TICK_TOPIC}: tick {index} where tick {expected} was expected (a tick is missing)")));
                 }
                 inputs.push(Input::Tick { t_us });
                 robot.push(([None, None], [false; 2]));
@@ -124,9 +126,6 @@ impl RecordedInputs {
             }
         }
         let run = run.ok_or_else(|| bad(path, format!("no {PARAMS_TOPIC} message: not a recording of the live pipeline that can be replayed (recorded before replay support, or not by hapsuit)")))?;
-        if run.ticks_before > 0 || run.boards_before > 0 {
-            return Err(bad(path, format!("the recording began after the pipeline had run {} ticks with {} boards: it cannot be replayed from its start", run.ticks_before, run.boards_before)));
-        }
         let urdf = urdf.ok_or_else(|| bad(path, "no /robot_description message (the robot's URDF)"))?;
         // A tick is complete when both arms' joints and grippers were recorded at it.
         let complete = robot.iter().take_while(|(arms, grip)| arms.iter().all(Option::is_some) && grip.iter().all(|g| *g)).count();

@@ -55,6 +55,9 @@ pub fn replay(path: &Path, key: SuitKey, options: &ReplayOptions, progress: &mut
     let recording = read(path)?;
     let recorded = RecordedInputs::from_recording(path, &recording)?;
     let run = &recorded.run;
+    if run.ticks_before > 0 || run.boards_before > 0 {
+        return Err(bad(path, format!("the recording began after the pipeline had run {} ticks with {} boards: it cannot be replayed from its start (it can be exported)", run.ticks_before, run.boards_before)));
+    }
     let given = key_id(&key);
     if given != run.key_id {
         return Err(bad(path, format!("recorded with the suit key whose id is {}, but the key given has id {given} (give the recorded suit's key: --suit NAME or --key FILE)", run.key_id)));
