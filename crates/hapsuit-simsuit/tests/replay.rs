@@ -110,7 +110,7 @@ fn a_recorded_run_replays_to_the_same_estimates_and_exports() {
     assert!(imu.iter().all(|s| s.mag_ut.iter().all(|m| m[0].is_finite())), "every sample has its field");
     let rows = parse_arms_csv(ex.arms_csv.as_bytes(), "arms.csv").unwrap();
     assert_eq!(rows.len(), ex.arm_rows);
-    assert!(rows.len() > 2 * 1000);
+    assert!(rows.len() > 1500, "{}", rows.len());
     assert!(ex.calibration_json.as_deref().unwrap().contains("hapsuit-calibration/1"));
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -427,18 +427,21 @@ impl Pipeline {
         let Some(rec) = &mut self.recorder else { return Ok(()) };
         let q: [_; 7] = std::array::from_fn(|k| self.sensors[k].newest.map(|e| e.q_earth_sensor));
         record::sensor_frames(rec, now_us, &q)?;
+        // The operator's arms as solved at this tick (while the robot holds, `drive` does not
+        // run and the view keeps older ones).
+        let solved = self.view.hold.is_none();
         for (k, side) in Side::BOTH.into_iter().enumerate() {
-            if let Some(q) = &self.view.q_human_rad[k] {
+            if let (true, Some(q)) = (solved, &self.view.q_human_rad[k]) {
                 record::human_arm(rec, side, now_us, q)?;
             }
-            if let Some(p) = self.view.wrist_torso_m[k] {
+            if let (true, Some(p)) = (solved, self.view.wrist_torso_m[k]) {
                 record::wrist(rec, side, now_us, p)?;
             }
             let m = &self.measured[k];
             record::robot_arm(rec, side, now_us, &self.robot_joint_names[k], &m.q_rad, &m.dq_rad_s)?;
             record::gripper(rec, side, now_us, m.gripper_opening_m, m.gripper_force_n)?;
             // What `drive` and `haptics` commanded at this tick.
-            if self.view.hold.is_none() && self.teleop.engaged(k) {
+            if solved && self.teleop.engaged(k) {
                 record::robot_command(rec, side, now_us, &self.robot_joint_names[k], &self.teleop.arms[k].q_cmd_rad)?;
             }
             if let (false, Some(x_f)) = (self.holding, self.pinch[k].x_f_m) {
