@@ -57,6 +57,8 @@ bench: install
 	cargo bench -p hapsuit-bench --bench clik
 	# --- arm motion capture ---
 	$(PY) bench/process.py
+	# --- live pipeline: latency and capacity (make bench-pipeline) ---
+	$(MAKE) --no-print-directory bench-pipeline
 
 # The main job: the simulated suit → live pipeline → simulated Baxter, about a minute (`hapsuit demo`).
 demo: install
@@ -123,3 +125,10 @@ test-firmware: firmware install
 bench: bench-hapsuit-filter
 bench-hapsuit-filter:
 	cargo bench -p hapsuit-bench --bench hapsuit_filter
+
+# --- live pipeline: latency and capacity on real UDP, beside a do-nothing receiver (issue 5) ---
+# About 2 min per run (the simulated suit's calibration is 40 s of real time); HAPSUIT_BENCH_RUNS,
+# HAPSUIT_BENCH_WINDOW_S, HAPSUIT_BENCH_STAGE_S, HAPSUIT_BENCH_FLOOR_S change it.
+.PHONY: bench-pipeline
+bench-pipeline:
+	cargo bench -p hapsuit-bench --bench pipeline

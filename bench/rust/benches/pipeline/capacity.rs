@@ -1,0 +1,163 @@
+//! Capacity: while the suit's 9 boards drive the engaged pipeline, a load generator adds IMU
+//! boards under ids the suit does not use (8..=15, 18..=255: authenticated, decoded, sequenced and
+//! counted by the receiver like any board; the 7 segments' filters are the suit's own boards'), in
+//! stages of `stage` seconds. Past the 246 ids the extra boards send faster than 100 Hz: the load
+//! is counted in 100 Hz board equivalents (the receive path's cost is per packet).
+//!
+//! A stage passes when no board (the suit's or the generator's) lost a packet — a gap in its
+//! sequence numbers or fewer accepted than sent — and the ticks kept their slots: the loop's
+//! newest tick lagged the clock by at most two periods in 99 % of the samples (every 2 ms; the
+//! machine's other load preempts the loop now and then, which a maximum would count). The search
+//! doubles the load until a stage fails, then bisects. A stage where the generator could not
+//! hold its rate (95 %) says nothing and ends the search.
+
+use std::sync::mpsc;
+use std::time::Duration;
+
+use hapsuit_proto::SuitKey;
+use hapsuit_runtime::stats::Stage;
+
+use super::affinity::pin_current_thread;
+use super::loadgen::{LoadGen, SendReport};
+use super::rig::{BoardCounts, Rig, KEY};
+
+/// Ids the suit leaves free.
+pub fn extra_ids() -> Vec<u8> {
+    (8..=15).chain(18..=255).collect()
+}
+
+#[derive(Debug, Clone)]
+pub struct StageResult {
+    /// Extra load in 100 Hz IMU boards.
+    pub extra_equiv: usize,
+    pub extra_boards: usize,
+    pub rate_hz: f64,
+    pub lost: u64,
+    pub tick_lag_p99_us: f64,
+    /// The pipeline thread's CPU time over the real time of the stage (1 = the whole core).
+    pub cpu_load: Option<f64>,
+    pub tick_lag_max_us: u64,
+    pub generator_behind_us: i64,
+    pub arrival_to_command_p99_us: u64,
+    pub pass: bool,
+    /// The generator could not keep its schedule: the stage says nothing about the pipeline.
+    pub generator_limited: bool,
+}
+
+fn lost_between(before: &BoardCounts, after: &BoardCounts, sent: &[(u8, u64)]) -> u64 {
+    let mut lost = 0;
+    for (id, &(acc1, lost1)) in after {
+        let (acc0, lost0) = before.get(id).copied().unwrap_or((0, 0));
+        let gaps = lost1.saturating_sub(lost0);
+        let short = sent.iter().find(|(i, _)| i == id).map_or(0, |(_, s)| s.saturating_sub(acc1 - acc0));
+        lost += gaps.max(short);
+    }
+    // A generator board the host never heard lost everything it sent.
+    lost + sent.iter().filter(|(id, _)| !after.contains_key(id)).map(|(_, s)| s).sum::<u64>()
+}
+
+/// One stage with `extra_equiv` extra boards' worth of packets.
+pub fn stage(rig: &Rig, extra_equiv: usize, seconds: f64, nonce: u64, load_cores: &[usize]) -> Result<StageResult, String> {
+    let ids = extra_ids();
+    let extra_boards = extra_equiv.min(ids.len());
+    let rate_hz = if extra_boards == 0 { 100.0 } else { 100.0 * extra_equiv as f64 / extra_boards as f64 };
+    let (ready_tx, ready_rx) = mpsc::channel::<usize>();
+    let (go_tx, go_rx) = mpsc::channel::<()>();
+    let (addr, clock, cores) = (rig.addr, rig.clock.clone(), load_cores.to_vec());
+    let mine: Vec<u8> = ids[..extra_boards].to_vec();
+    let generator = std::thread::spawn(move || -> Result<SendReport, String> {
+        pin_current_thread(&cores);
+        let mut g = LoadGen::new(addr, SuitKey::from_bytes(KEY), clock, &mine, nonce).map_err(|e| e.to_string())?;
+        let connected = g.connect(Duration::from_secs(5)).map_err(|e| e.to_string())?;
+        ready_tx.send(connected).map_err(|e| e.to_string())?;
+        go_rx.recv().map_err(|e| e.to_string())?;
+        g.send_for(rate_hz, Duration::from_secs_f64(seconds)).map_err(|e| e.to_string())
+    });
+    let connected = ready_rx.recv().map_err(|_| "the load generator failed to start".to_string())?;
+    if connected < extra_boards {
+        return Err(format!("only {connected} of {extra_boards} generated boards connected"));
+    }
+    let before = rig.board_counts();
+    rig.reset_latency();
+    let (cpu0, wall0) = (rig.pipeline_cpu_s(), std::time::Instant::now());
+    go_tx.send(()).map_err(|e| e.to_string())?;
+    let lag = rig.tick_lag_us(|| generator.is_finished())?;
+    let cpu_load = rig.pipeline_cpu_s().zip(cpu0).map(|(c1, c0)| (c1 - c0) / wall0.elapsed().as_secs_f64());
+    let report = generator.join().map_err(|_| "the load generator panicked".to_string())??;
+    // Let the last datagrams in before counting.
+    std::thread::sleep(Duration::from_millis(300));
+    let after = rig.board_counts();
+    let lost = lost_between(&before, &after, &report.sent);
+    let a2c = rig.pipeline.lock().unwrap().latency.summary(Stage::ArrivalToCommand).p99_us;
+    let sent: u64 = report.sent.iter().map(|(_, s)| s).sum();
+    let achieved_hz = sent as f64 / report.elapsed_s.max(1e-9) / extra_boards.max(1) as f64;
+    let generator_limited = extra_boards > 0 && achieved_hz < 0.95 * rate_hz;
+    let tick_lag_p99_us = lag.p50_p99().map_or(0.0, |x| x.1);
+    let pass = lost == 0 && tick_lag_p99_us <= 2.0 * rig.period_us as f64;
+    Ok(StageResult { extra_equiv, extra_boards, rate_hz, lost, tick_lag_p99_us, cpu_load, tick_lag_max_us: lag.max(), generator_behind_us: report.max_behind_us, arrival_to_command_p99_us: a2c, pass, generator_limited })
+}
+
+/// The search: doubling from `first` extra boards, then bisecting `refine` times. Returns every
+/// stage and the largest passing extra load (None: not even `first` passed).
+pub fn search(rig: &Rig, first: usize, max_equiv: usize, seconds: f64, refine: usize, load_cores: &[usize], mut on_stage: impl FnMut(&StageResult)) -> Result<(Vec<StageResult>, Option<usize>, bool), String> {
+    let mut stages = Vec::new();
+    let mut run = |n: usize, stages: &mut Vec<StageResult>| -> Result<StageResult, String> {
+        let r = stage(rig, n, seconds, stages.len() as u64 + 1, load_cores)?;
+        on_stage(&r);
+        stages.push(r.clone());
+        // A failed stage may leave a backlog and unsynchronised clocks: let it drain.
+        std::thread::sleep(Duration::from_millis(if r.pass { 200 } else { 1500 }));
+        Ok(r)
+    };
+    let (mut good, mut bad) = (None::<usize>, None::<usize>);
+    let mut n = first;
+    let mut limited = false;
+    while n <= max_equiv {
+        let r = run(n, &mut stages)?;
+        if r.generator_limited {
+            limited = true;
+            break;
+        }
+        if r.pass {
+            good = Some(n);
+            n *= 2;
+        } else {
+            bad = Some(n);
+            break;
+        }
+    }
+    if let (Some(_), Some(_)) = (good, bad) {
+        for _ in 0..refine {
+            let (g, b) = (good.unwrap(), bad.unwrap());
+            if b - g <= (g / 16).max(1) {
+                break;
+            }
+            let mid = (g + b) / 2;
+            let r = run(mid, &mut stages)?;
+            if r.generator_limited {
+                limited = true;
+                break;
+            }
+            if r.pass { good = Some(mid) } else { bad = Some(mid) }
+        }
+    }
+    Ok((stages, good, limited))
+}
+
+/// The CPU-bound capacity [extra 100 Hz boards]: each stage's extra CPU use of the pipeline
+/// thread over `base_cpu` (the suit's boards alone, ticks included) gives a cost per board; the
+/// median of the stages' costs, extended to the rest of the core. Unlike loss, it does not depend
+/// on how often the machine's other work preempts the pipeline (though caches and batching do).
+pub fn cpu_bound_extra(stages: &[StageResult], base_cpu: f64) -> Option<f64> {
+    let mut per_board: Vec<f64> = stages
+        .iter()
+        .filter(|s| !s.generator_limited && s.extra_equiv > 0)
+        .filter_map(|s| Some((s.cpu_load? - base_cpu) / s.extra_equiv as f64))
+        .filter(|c| *c > 0.0)
+        .collect();
+    if per_board.is_empty() {
+        return None;
+    }
+    per_board.sort_by(f64::total_cmp);
+    Some((1.0 - base_cpu) / per_board[per_board.len() / 2])
+}

@@ -1,0 +1,233 @@
+//! The system under test: the live pipeline (`hapsuit_runtime::pipeline`, its own `run_loop` on
+//! its UDP endpoint, real time, the thread pinned to the pipeline's core) commanding the simulated
+//! Baxter, fed by the simulated suit (`hapsuit_simsuit::run`: 7 IMU boards and 2 haptic boards
+//! at 100 Hz, real packets with MACs, from one socket per board, on the load cores) going through
+//! the calibration protocol and then the pick-and-place task. As `hapsuit demo`, minus the
+//! recording and the dashboard.
+
+use std::collections::BTreeMap;
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use hapsuit_core::arm::{ArmModel, Side};
+use hapsuit_proto::SuitKey;
+use hapsuit_runtime::clock::Clock;
+use hapsuit_runtime::pipeline::run::run_loop;
+use hapsuit_runtime::pipeline::sim_backend::SimBackend;
+use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
+use hapsuit_runtime::udp::UdpEndpoint;
+use hapsuit_sim::imu::mpu9250::ErrorModel;
+use hapsuit_sim::objects::SimObject;
+use hapsuit_sim::robot_world::{SimBaxter, SimBaxterParams};
+use hapsuit_simsuit::impair::Impairments;
+use hapsuit_simsuit::scene::Scene;
+use hapsuit_simsuit::world::{body_for_seed, WorldConfig};
+use hapsuit_simsuit::SuitConfig;
+
+use super::affinity::pin_current_thread;
+use super::hist::Hist;
+use super::timed_backend::{CommandTiming, TimedBackend};
+
+pub const URDF: &str = include_str!("../../../../assets/robots/baxter/baxter.urdf");
+const SCENE: &str = include_str!("../../../../assets/scenes/pick_place.toml");
+/// The simulated operator's protocol (3 s still, 22 s warm-up, 1.5 s blend) holds the N-pose from
+/// 26.5 s; suit and pipeline start together here, so the pipeline's warm-up ends there (a shorter
+/// one can take a still moment of the blend for the N-pose, and the calibration is refused).
+const SIM_WARM_UP_S: f64 = 26.5;
+/// See `Rig::start`: no refusal (the default is 10°).
+const MAX_POSE_MISFIT_DEG: f64 = 180.0;
+pub const KEY: [u8; 32] = *b"hapsuit pipeline benchmark key!!";
+
+/// Per board: (accepted, lost) so far.
+pub type BoardCounts = BTreeMap<u8, (u64, u64)>;
+
+pub struct Rig {
+    pub pipeline: Arc<Mutex<Pipeline>>,
+    pub clock: Clock,
+    pub addr: SocketAddr,
+    pub period_us: i64,
+    pub timing: Arc<CommandTiming>,
+    /// The pipeline thread's CPU-time clock (`pthread_getcpuclockid`), once it runs.
+    cpu_clock: Arc<OnceLock<libc::clockid_t>>,
+    stop: Arc<AtomicBool>,
+    pipeline_thread: JoinHandle<Result<(), String>>,
+    suit_thread: JoinHandle<Result<hapsuit_simsuit::SuitReport, String>>,
+}
+
+fn arm(side: Side, s: &hapsuit_core::session::meta::Subject) -> ArmModel {
+    ArmModel { side, upperarm_length_m: s.upperarm_length_m, forearm_length_m: s.forearm_length_m, hand_length_m: s.hand_length_m, shoulder_width_m: s.shoulder_width_m }
+}
+
+/// The calling thread's CPU-time clock.
+fn thread_cpu_clock() -> Option<libc::clockid_t> {
+    // SAFETY: pthread_self is always valid; the id is written into a local.
+    unsafe {
+        let mut id: libc::clockid_t = 0;
+        (libc::pthread_getcpuclockid(libc::pthread_self(), &mut id) == 0).then_some(id)
+    }
+}
+
+impl Rig {
+    pub fn start(seed: u64, pipeline_cores: Vec<usize>, load_cores: Vec<usize>) -> Result<Rig, String> {
+        let clock = Clock::real();
+        let subject = body_for_seed(seed).0.subject;
+        let scene = Scene::from_toml(SCENE).map_err(|e| e.to_string())?;
+        let mut params = PipelineParams::new([arm(Side::Left, &subject), arm(Side::Right, &subject)], SimBaxterParams::default().table_z_m);
+        params.calibration.warm_up_s = SIM_WARM_UP_S;
+        // Speed, not accuracy, is measured here: while the live calibration still refuses the
+        // simulated subject's poses (`left_hand … 45°`, the demo task of issue 5), the refusal is
+        // lifted so that the pipeline engages and every stage does its full work.
+        params.calibration.fit.max_pose_misfit_deg = MAX_POSE_MISFIT_DEG;
+        let period_us = (1e6 / params.rate_hz).round() as i64;
+        let mut sim = SimBaxter::new(URDF, SimBaxterParams::default()).map_err(|e| e.to_string())?;
+        for o in &scene.objects {
+            let [x, y] = o.start_xy_m;
+            sim.objects.push(SimObject::preset(&o.name, x, y, sim.params.table_z_m).ok_or(format!("unknown object {}", o.name))?);
+        }
+        let timing = Arc::new(CommandTiming::default());
+        let backend = TimedBackend::new(Box::new(SimBackend::new(sim)), clock.clone(), period_us, timing.clone());
+        let key = SuitKey::from_bytes(KEY);
+        let pipeline = Pipeline::new(params, key.clone(), seed as u32 ^ 0x5eed, URDF, Box::new(backend)).map_err(|e| e.to_string())?;
+        let pipeline = Arc::new(Mutex::new(pipeline));
+        let mut udp = UdpEndpoint::bind("127.0.0.1:0".parse().unwrap(), clock.clone()).map_err(|e| e.to_string())?;
+        let addr = udp.local_addr().map_err(|e| e.to_string())?;
+        let stop = Arc::new(AtomicBool::new(false));
+        let cpu_clock = Arc::new(OnceLock::new());
+        let pipeline_thread = {
+            let (p, c, s, cpu) = (pipeline.clone(), clock.clone(), stop.clone(), cpu_clock.clone());
+            std::thread::spawn(move || {
+                pin_current_thread(&pipeline_cores);
+                if let Some(id) = thread_cpu_clock() {
+                    let _ = cpu.set(id);
+                }
+                p.lock().unwrap().calibration.start(c.now_us());
+                run_loop(&p, &mut udp, &c, None, &s).map_err(|e| e.to_string())
+            })
+        };
+        let config = SuitConfig {
+            world: WorldConfig { seed, scene, urdf_text: URDF.to_string(), errors: ErrorModel::by_name("paper").expect("a model"), clock_offset_max_ms: 5000.0, drift_max_ppm: 50.0 },
+            host: addr,
+            key,
+            // Longer than any benchmark: the boards go on sending (the operator at rest) after the task.
+            duration_s: Some(3600.0),
+            impairments: Impairments { loss: 0.0, burst_per_s: 0.0, burst_ms: 50.0, jitter_ms: 0.0, reorder: 0.0, reorder_ms: 25.0, duplicate: 0.0 },
+            truth: None,
+        };
+        let suit_thread = {
+            let (c, s) = (clock.clone(), stop.clone());
+            std::thread::spawn(move || {
+                pin_current_thread(&load_cores);
+                hapsuit_simsuit::run(&config, &c, &s)
+            })
+        };
+        Ok(Rig { pipeline, clock, addr, period_us, timing, cpu_clock, stop, pipeline_thread, suit_thread })
+    }
+
+    fn check_running(&self) -> Result<(), String> {
+        if self.pipeline_thread.is_finished() || self.suit_thread.is_finished() {
+            return Err("the pipeline or the simulated suit stopped early".into());
+        }
+        Ok(())
+    }
+
+    /// Waits until the pipeline is calibrated and drives the robot after the simulated operator's
+    /// clutch press, then makes sure the arms are engaged (a press from the console if none is:
+    /// the live clutch can see the suit's press twice, which engages and disengages again).
+    /// Returns the seconds it took and which arms are engaged.
+    pub fn wait_engaged(&self, timeout: Duration) -> Result<(f64, [bool; 2]), String> {
+        let t0 = Instant::now();
+        let mut shown = String::new();
+        let mut driving_since = None;
+        let mut presses = 0;
+        loop {
+            self.check_running()?;
+            {
+                let mut p = self.pipeline.lock().unwrap();
+                let v = p.calibration.view();
+                let engaged = [p.teleop.engaged(0), p.teleop.engaged(1)];
+                let state = format!("calibration {}, {}, engaged {engaged:?}", v.phase, p.view.hold.map_or("driving".into(), |h| h.describe()));
+                if state != shown {
+                    eprintln!("  {:5.1} s: {state}", t0.elapsed().as_secs_f64());
+                    shown = state;
+                }
+                if p.view.hold.is_some() {
+                    driving_since = None;
+                } else {
+                    let since = *driving_since.get_or_insert_with(Instant::now);
+                    // The suit's press is 0.3 s long: wait it out before judging.
+                    if since.elapsed() > Duration::from_millis(1500) {
+                        if engaged.iter().any(|&e| e) {
+                            let origin = p.view.t_us - p.view.ticks as i64 * self.period_us;
+                            self.timing.origin_us.store(origin, Ordering::Relaxed);
+                            return Ok((t0.elapsed().as_secs_f64(), engaged));
+                        }
+                        if presses < 3 {
+                            presses += 1;
+                            eprintln!("  no arm engaged: pressing the clutch from the console");
+                            p.clutch_press();
+                        }
+                    }
+                }
+                if t0.elapsed() > timeout {
+                    return Err(format!("the pipeline did not engage within {timeout:?}: calibration {} ({:?}), hold {:?}", v.phase, v.message, p.view.hold));
+                }
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+
+    /// CPU time the pipeline thread has used so far [s].
+    pub fn pipeline_cpu_s(&self) -> Option<f64> {
+        let id = *self.cpu_clock.get()?;
+        // SAFETY: a clock id of a live thread (the pipeline's runs until `stop`), a plain struct out.
+        unsafe {
+            let mut ts: libc::timespec = std::mem::zeroed();
+            (libc::clock_gettime(id, &mut ts) == 0).then(|| ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9)
+        }
+    }
+
+    /// Every board's (accepted, lost) counters now.
+    pub fn board_counts(&self) -> BoardCounts {
+        let now = self.clock.now_us();
+        let mut p = self.pipeline.lock().unwrap();
+        let ids: Vec<u8> = p.receiver.boards().keys().copied().collect();
+        ids.into_iter()
+            .map(|id| {
+                let s = p.receiver.board_mut(id).expect("listed").stats.snapshot(now);
+                (id, (s.accepted, s.lost))
+            })
+            .collect()
+    }
+
+    /// Forgets the latency measured so far (stages and tick→command).
+    pub fn reset_latency(&self) {
+        self.pipeline.lock().unwrap().latency.reset();
+        self.timing.tick_to_command.lock().unwrap().reset();
+    }
+
+    /// Watches the loop until `done()`, every 2 ms: the lag of its newest tick behind the clock
+    /// [µs] (under a period plus the wake-up when on time; more when a tick overruns).
+    pub fn tick_lag_us(&self, mut done: impl FnMut() -> bool) -> Result<Hist, String> {
+        let mut lag = Hist::default();
+        while !done() {
+            self.check_running()?;
+            let l = {
+                let p = self.pipeline.lock().unwrap();
+                self.clock.now_us() - p.view.t_us
+            };
+            lag.record(l);
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        Ok(lag)
+    }
+
+    pub fn stop(self) -> Result<(), String> {
+        self.stop.store(true, Ordering::Relaxed);
+        self.pipeline_thread.join().map_err(|_| "the pipeline thread panicked".to_string())??;
+        self.suit_thread.join().map_err(|_| "the simulated suit panicked".to_string())??;
+        Ok(())
+    }
+}

@@ -1,0 +1,82 @@
+//! The simulated Baxter behind a wrapper that notes when each joint command reaches it, against
+//! the scheduled time of the tick that sent it. The pipeline's arrival→command stops at the tick's
+//! scheduled time; this is the rest of the way to the robot: the loop's wake-up lateness and the
+//! tick's own work (calibration check, body, mapping, CLIK, safety).
+
+use std::sync::atomic::{AtomicI64, Ordering};
+use std::sync::{Arc, Mutex};
+
+use hapsuit_core::arm::Side;
+use hapsuit_runtime::backend::{ArmState, BackendError, RobotBackend, RobotState};
+use hapsuit_runtime::clock::Clock;
+
+use super::hist::Hist;
+
+/// Shared between the wrapper (inside the pipeline) and the benchmark.
+pub struct CommandTiming {
+    /// The pipeline clock at which tick 0 would have been scheduled (`view.t_us − ticks · period`);
+    /// `i64::MIN` until the benchmark has read it.
+    pub origin_us: AtomicI64,
+    /// Scheduled tick → joint command received [µs].
+    pub tick_to_command: Mutex<Hist>,
+}
+
+impl Default for CommandTiming {
+    fn default() -> Self {
+        Self { origin_us: AtomicI64::new(i64::MIN), tick_to_command: Mutex::new(Hist::default()) }
+    }
+}
+
+pub struct TimedBackend {
+    pub inner: Box<dyn RobotBackend>,
+    pub clock: Clock,
+    pub period_us: i64,
+    /// Ticks finished (the pipeline calls `advance` once at the end of every tick).
+    ticks: i64,
+    pub timing: Arc<CommandTiming>,
+}
+
+impl TimedBackend {
+    pub fn new(inner: Box<dyn RobotBackend>, clock: Clock, period_us: i64, timing: Arc<CommandTiming>) -> Self {
+        Self { inner, clock, period_us, ticks: 0, timing }
+    }
+}
+
+impl RobotBackend for TimedBackend {
+    fn sides(&self) -> Vec<Side> {
+        self.inner.sides()
+    }
+    fn joint_names(&self, side: Side) -> Result<Vec<String>, BackendError> {
+        self.inner.joint_names(side)
+    }
+    fn read_state(&mut self) -> Result<RobotState, BackendError> {
+        self.inner.read_state()
+    }
+    fn command_joints(&mut self, side: Side, q_rad: &[f64]) -> Result<(), BackendError> {
+        let origin = self.timing.origin_us.load(Ordering::Relaxed);
+        if origin != i64::MIN {
+            let scheduled = origin + (self.ticks + 1) * self.period_us;
+            self.timing.tick_to_command.lock().expect("timing lock").record(self.clock.now_us() - scheduled);
+        }
+        self.inner.command_joints(side, q_rad)
+    }
+    fn command_gripper(&mut self, side: Side, opening_m: f64) -> Result<(), BackendError> {
+        self.inner.command_gripper(side, opening_m)
+    }
+    fn hold(&mut self, side: Option<Side>) -> Result<(), BackendError> {
+        self.inner.hold(side)
+    }
+    fn arm_state_into(&mut self, side: Side, out: &mut ArmState) -> Result<(), BackendError> {
+        self.inner.arm_state_into(side, out)
+    }
+    fn advance(&mut self, dt_s: f64) {
+        self.ticks += 1;
+        self.inner.advance(dt_s);
+    }
+    fn objects(&self) -> Vec<(String, [f64; 3], Option<Side>)> {
+        self.inner.objects()
+    }
+    fn close(&mut self) -> Result<(), BackendError> {
+        self.inner.close()
+    }
+}
