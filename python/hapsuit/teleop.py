@@ -2,7 +2,9 @@
 end-effector mapping, CLIK and the dual-arm safety filter to the robot at 100 Hz, and the pinch
 devices' 1 kHz haptic loop between the operator's fingers and the grippers.
 
-Every algorithm is the Rust core's; this module only sequences them over time.
+Every algorithm is the Rust core's, and the robot's tick is the live pipeline's own step
+(``_core.Teleop``, hapsuit-runtime's ``pipeline::teleop``); this module only sequences them over
+time.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hapsuit import _core
-from hapsuit.robot import RobotModel, baxter_urdf_path, read_urdf
+from hapsuit.robot import baxter_urdf_path, read_urdf
 from hapsuit.robots.sim import SimRobot
 from hapsuit.teleop_session import TeleopSession
 
@@ -87,40 +89,26 @@ def run_teleop(session: TeleopSession, robot: SimRobot, method: str = "damped",
     q_h = {s: _interp_q(ticks_us, session.arms[s].t_us, np.unwrap(session.arms[s].q_rad, axis=0)) for s in sides}
     pinch = {s: np.interp(ticks_us, *session.pinch[s]) for s in sides if s in session.pinch}
 
-    models = {s: RobotModel.baxter_arm(s) for s in sides}
     lengths = (subj.upperarm_length_m, subj.forearm_length_m, subj.hand_length_m)
-    mappers = {s: _core.ArmMapper(models[s].core, *lengths, robot.table_z_m, scale=scale) for s in sides}
-    safety = _core.DualArmSafety(read_urdf(baxter_urdf_path()), robot.table_z_m)
+    # The live pipeline's teleoperation step (mapping, CLIK, dual-arm safety), one tick at a time.
+    teleop = _core.Teleop(read_urdf(baxter_urdf_path()), *lengths, robot.table_z_m, dt, method=method,
+                          posture_gain=TELEOP_POSTURE_GAIN, scale=scale)
     stations = {s: _core.PinchStation(k_h_n_per_m=haptics.k_h_n_per_m, b_h_n_s_per_m=haptics.b_h_n_s_per_m,
                                       f_max_n=haptics.f_max_n, ramp_time_s=haptics.ramp_time_s,
                                       x_f0_m=float(pinch[s][0])) for s in pinch}
     logs = {s: ArmLog() for s in sides}
-    all_sides = robot.sides()
-    q_cmd = {s: robot.commanded_joints(s) for s in all_sides}
-    shortened = 0
 
     for k, t_us in enumerate(ticks_us):
         hands = {s: _core.hand_pose_shoulder_torso(*lengths, wrist[s][k].tolist(), q_h[s][k].tolist()) for s in sides}
-        q_new = dict(q_cmd)
+        if k == 0:
+            state = robot.read_state()
+            for s in sides:
+                teleop.engage(s, hands[s], state.arms[s].q_rad)
+        teleop.tick(hands.get("left"), hands.get("right"), dt)
         for s in sides:
-            if k == 0:
-                mappers[s].engage(hands[s], robot.fingertip_pose(s))
-            target, bounded, rate_limited = mappers[s].update(hands[s], dt)
-            q_new[s], report = models[s].clik(q_cmd[s], target, method=method, dt_s=dt,
-                                              posture_gain=TELEOP_POSTURE_GAIN)
-            log = logs[s]
-            log.limit_hits += report["limits_hit"]
-            log.bounded += bounded
-            log.rate_limited += rate_limited
-            log.t_s.append((t_us - t0) * 1e-6)
-            log.target_m.append(target[:3, 3].copy())
-        if len(all_sides) == 2:
-            left, right = all_sides
-            q_new[left], q_new[right], short = safety.filter(q_cmd[left], q_new[left], q_cmd[right], q_new[right])
-            shortened += short
-        for s in sides:
-            robot.command_joints(s, q_new[s])
-            q_cmd[s] = q_new[s]
+            logs[s].t_s.append((t_us - t0) * 1e-6)
+            logs[s].target_m.append(teleop.target(s)[:3, 3].copy())
+            robot.command_joints(s, teleop.q_cmd(s))
         for s, station in stations.items():
             station.intent_m = float(pinch[s][k])
             state = robot.read_state().arms[s]
@@ -136,7 +124,10 @@ def run_teleop(session: TeleopSession, robot: SimRobot, method: str = "damped",
             progress(k + 1, len(ticks_us))
     # The session's data has stopped: the arms hold where they are.
     robot.hold()
-    return TeleopResult(method, logs, shortened, robot.clamped_commands, robot.objects())
+    for s, log in logs.items():
+        c = teleop.counters(s)
+        log.limit_hits, log.bounded, log.rate_limited = c["limits_hit"], c["bounded"], c["rate_limited"]
+    return TeleopResult(method, logs, teleop.safety_shortened, robot.clamped_commands, robot.objects())
 
 
 def plot_tracking(result: TeleopResult, path) -> None:

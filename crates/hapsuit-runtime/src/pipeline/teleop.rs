@@ -4,10 +4,19 @@
 //! dual-arm safety filter. Works in place on buffers made once: a tick allocates nothing.
 
 use hapsuit_core::arm::{ArmModel, Side};
-use hapsuit_core::clik::{damped_step, ClikWorkspace, DampedParams};
+use hapsuit_core::clik::{damped_step, paper_step, ClikWorkspace, DampedParams, PAPER_ITERATIONS};
 use hapsuit_core::mapping::{ArmMapper, DualArmSafety, MappingParams, SafetyParams, SafetyWorkspace};
 use hapsuit_core::robot::{baxter, forward_kinematics, ChainData, ChainModel, RobotError};
 use nalgebra::Isometry3;
+
+/// The CLIK an arm uses: the damped default, or the paper's eq. (18) by name (offline `hapsuit
+/// teleop --method paper`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum ClikMethod {
+    #[default]
+    Damped,
+    Paper,
+}
 
 /// One robot arm's part of the loop.
 pub struct TeleopArm {
@@ -15,6 +24,7 @@ pub struct TeleopArm {
     pub model: ChainModel,
     pub data: ChainData,
     pub mapper: ArmMapper,
+    pub method: ClikMethod,
     pub clik: DampedParams,
     pub ws: ClikWorkspace,
     /// The last joint command [rad].
@@ -54,6 +64,7 @@ impl Teleop {
                 side,
                 data: ChainData::new(&model),
                 mapper,
+                method: ClikMethod::Damped,
                 clik: DampedParams::new(&model, dt_s),
                 ws: ClikWorkspace::new(&model),
                 q_cmd_rad: baxter::NEUTRAL_Q_RAD.to_vec(),
@@ -115,7 +126,10 @@ impl Teleop {
             a.bounded += u64::from(m.bounded);
             a.rate_limited += u64::from(m.rate_limited);
             a.target_base = Some(m.target_base);
-            let report = damped_step(&a.model, &a.clik, &mut a.ws, &mut a.q_cmd_rad, &m.target_base)?;
+            let report = match a.method {
+                ClikMethod::Damped => damped_step(&a.model, &a.clik, &mut a.ws, &mut a.q_cmd_rad, &m.target_base)?,
+                ClikMethod::Paper => paper_step(&a.model, &mut a.ws, &mut a.q_cmd_rad, &m.target_base, PAPER_ITERATIONS)?,
+            };
             a.limit_hits += u64::from(report.limits_hit);
             times.mapping_us += t1 - t0;
             times.clik_us += now_us() - t1;
