@@ -2,7 +2,7 @@
 // and the operator's commands back. Tests read `window.hapsuit` (the last state, the scene).
 import { SceneView } from './scene.js';
 import { PinchPlot } from './plots.js';
-import { renderBoards, renderCalibration, renderRecording, renderTeleop } from './panels.js';
+import { renderBoards, renderCalibration, renderRecording, renderTeleop, renderWarnings } from './panels.js';
 
 const view = new SceneView(document.getElementById('scene'));
 const plots = { left: new PinchPlot(document.getElementById('plot-left'), 'left'),
@@ -24,7 +24,7 @@ function connect() {
   socket.onmessage = (ev) => {
     const msg = JSON.parse(ev.data);
     if (msg.type === 'state') onState(msg);
-    else if (msg.type === 'reply') app.replies.push(msg);
+    else if (msg.type === 'reply') onReply(msg);
   };
 }
 
@@ -37,11 +37,19 @@ function onState(s) {
   renderCalibration(s.calibration || {});
   renderTeleop(s.teleop || {});
   renderRecording(s.recording || {});
-  document.getElementById('warnings').textContent = (s.warnings || []).join(' · ');
+  renderWarnings(document.getElementById('warnings'), s.warnings || []);
   for (const side of ['left', 'right']) {
     const h = (s.haptics || {})[side];
     if (h) { plots[side].push(s.t_us / 1e6, h.x_f_m, h.x_g_m, h.force_n); plots[side].draw(); }
   }
+}
+
+// The server's answer to a command: shown until the next one.
+function onReply(r) {
+  app.replies.push(r);
+  const el = document.getElementById('reply');
+  el.textContent = `${r.name}: ${r.message}`;
+  el.className = r.ok ? 'ok' : 'bad';
 }
 
 async function start() {

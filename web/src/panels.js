@@ -14,21 +14,45 @@ export function renderBoards(tbody, boards) {
   }
 }
 
+const STAGES = { idle: 'not calibrated', warm_up: 'warm-up: move every sensor around', n: 'N-pose', t: 'T-pose', f: 'F-pose',
+  done: 'calibrated', refused: 'refused' };
+
 export function renderCalibration(cal) {
   const stage = document.getElementById('cal-stage');
-  const countdown = cal.countdown_s != null ? ` — hold ${fmt(cal.countdown_s)} s` : '';
-  stage.textContent = `${cal.stage || 'idle'}${countdown}${cal.message ? ': ' + cal.message : ''}`;
-  stage.className = cal.stage === 'failed' ? 'bad' : (cal.stage === 'done' ? 'ok' : '');
-  stage.dataset.stage = cal.stage || 'idle';
+  const name = cal.stage || 'idle';
+  const capturing = ['n', 't', 'f'].includes(name);
+  const countdown = capturing || name === 'warm_up' ? ` — ${fmt(cal.countdown_s)} s` : '';
+  stage.textContent = `${STAGES[name] || name}${countdown}${cal.message ? ': ' + cal.message : ''}`;
+  stage.className = name === 'refused' ? 'bad' : (name === 'done' ? 'ok' : '');
+  stage.dataset.stage = name;
   const mag = document.getElementById('cal-magcal');
-  mag.innerHTML = Object.entries(cal.magcal || {}).map(([s, p]) =>
-    `<div>${s} <span class="bar" style="width:${Math.round(100 * p)}px"></span> ${Math.round(100 * p)} %</div>`).join('');
+  mag.innerHTML = '';
+  for (const [sensor, p] of Object.entries(cal.magcal || {})) {
+    const row = document.createElement('div');
+    row.className = 'magcal';
+    row.dataset.sensor = sensor;
+    row.dataset.progress = p;
+    const pct = Math.round(100 * p);
+    row.innerHTML = `<span class="label"></span><span class="track"><span class="bar" style="width:${pct}%"></span></span> ${pct} %`;
+    row.firstChild.textContent = sensor;
+    mag.appendChild(row);
+  }
   const tbody = document.querySelector('#cal-residuals tbody');
-  tbody.innerHTML = Object.entries(cal.residuals_deg || {}).map(([s, r]) =>
-    `<tr><td>${s}</td><td class="${r > 10 ? 'bad' : 'ok'}">${fmt(r)}°</td></tr>`).join('');
+  tbody.innerHTML = '';
+  for (const [sensor, r] of Object.entries(cal.residuals_deg || {})) {
+    const tr = document.createElement('tr');
+    tr.dataset.sensor = sensor;
+    tr.innerHTML = `<td></td><td class="${r > 10 ? 'bad' : 'ok'}">${fmt(r)}°</td>`;
+    tr.firstChild.textContent = sensor;
+    tbody.appendChild(tr);
+  }
+  document.getElementById('cal-retry').disabled = name !== 'refused';
 }
 
 export function renderTeleop(t) {
+  const hold = document.getElementById('hold');
+  hold.textContent = t.hold ? `robot holds: ${t.hold}` : 'teleoperating';
+  hold.className = t.hold ? 'bad' : 'ok';
   const estop = document.getElementById('estop');
   estop.classList.toggle('active', !!t.estop);
   estop.textContent = t.estop ? 'E-STOP ACTIVE (release)' : 'EMERGENCY STOP';
@@ -41,7 +65,16 @@ export function renderTeleop(t) {
 }
 
 export function renderRecording(r) {
-  document.getElementById('rec-toggle').textContent = r.active ? 'Stop recording' : 'Start recording';
-  document.getElementById('rec-path').textContent = r.path || '';
-  document.getElementById('rec-list').innerHTML = (r.files || []).map((f) => `<li>${f}</li>`).join('');
+  const toggle = document.getElementById('rec-toggle');
+  toggle.textContent = r.active ? 'Stop recording' : 'Start recording';
+  toggle.classList.toggle('on', !!r.active);
+  document.getElementById('rec-path').textContent = r.active ? `recording to ${r.path}` : '';
+  const list = document.getElementById('rec-list');
+  list.innerHTML = '';
+  for (const f of r.files || []) { const li = document.createElement('li'); li.textContent = f; list.appendChild(li); }
+}
+
+export function renderWarnings(el, warnings) {
+  el.innerHTML = '';
+  for (const w of warnings) { const div = document.createElement('div'); div.className = 'warning'; div.textContent = `⚠ ${w}`; el.appendChild(div); }
 }

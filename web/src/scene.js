@@ -156,6 +156,16 @@ export class SceneView {
     return out;
   }
 
+  // The drawn sensors: {name: {p_m, q}} in the torso frame, q as [w, x, y, z].
+  sensorPoses() {
+    const out = {};
+    for (const [name, m] of this.sensors) {
+      const q = m.quaternion;
+      out[name] = { p_m: m.position.toArray(), q: [q.w, q.x, q.y, q.z] };
+    }
+    return out;
+  }
+
   // The drawn robot links' origins, in the robot's base frame [m].
   robotLinkPositions(names) {
     if (!this.robot) return {};

@@ -56,7 +56,7 @@ fn residual_dict<'py>(py: Python<'py>, r: &SensorResidual) -> PyResult<Bound<'py
 }
 
 /// A calibration as a dict: format, heading_rad, mountings {segment: [w, x, y, z]} and residuals.
-fn calibration_dict<'py>(py: Python<'py>, c: &Calibration) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn calibration_dict<'py>(py: Python<'py>, c: &Calibration) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("format", CALIBRATION_FORMAT)?;
     d.set_item("heading_rad", c.heading_rad)?;
@@ -73,7 +73,7 @@ fn calibration_dict<'py>(py: Python<'py>, c: &Calibration) -> PyResult<Bound<'py
     Ok(d)
 }
 
-fn calibration_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Calibration> {
+pub(crate) fn calibration_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Calibration> {
     let bad = |what: &str| PyValueError::new_err(format!("calibration: {what}"));
     let format: String = d.get_item("format")?.ok_or_else(|| bad("missing 'format'"))?.extract()?;
     if format != CALIBRATION_FORMAT {

@@ -10,7 +10,10 @@ use std::thread::JoinHandle;
 use hapsuit_core::arm::{ArmModel, Side};
 use hapsuit_proto::SuitKey;
 use hapsuit_runtime::clock::Clock;
-use hapsuit_runtime::pipeline::run::{spawn, RunError};
+use hapsuit_runtime::pipeline::body::solve_arm;
+use hapsuit_runtime::pipeline::boards::suit_boards;
+use hapsuit_runtime::pipeline::magcal::MagcalProgress;
+use hapsuit_runtime::pipeline::run::{apply, spawn, Command, RunError};
 use hapsuit_runtime::pipeline::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
 use hapsuit_runtime::recording::{Recorder, RecorderOptions};
@@ -23,7 +26,12 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::arm::{calibration_dict, calibration_from_dict};
 use crate::errors::value_error;
+
+/// The commands `LivePipeline.command` takes.
+const COMMANDS: [&str; 8] =
+    ["estop", "release_estop", "engage", "disengage", "calibrate_start", "calibrate_retry", "recalibrate_n", "load_calibration"];
 
 struct Placement {
     name: String,
@@ -42,6 +50,8 @@ pub struct PyLivePipeline {
     placements: Vec<Placement>,
     urdf_text: String,
     recording: Option<std::path::PathBuf>,
+    /// The best magnetometer calibration progress of each sensor (the wizard's bars).
+    magcal: Mutex<MagcalProgress>,
 }
 
 fn arm(side: Side, lengths: [f64; 4]) -> ArmModel {
@@ -103,6 +113,7 @@ impl PyLivePipeline {
             placements,
             urdf_text: urdf_text.to_string(),
             recording: None,
+            magcal: Mutex::new(MagcalProgress::default()),
         })
     }
 
@@ -110,6 +121,13 @@ impl PyLivePipeline {
     #[getter]
     fn port(&self) -> u16 {
         self.port
+    }
+
+    /// The operator's upper arm, forearm, hand and shoulder width [m], as the body solver uses them.
+    #[getter]
+    fn lengths_m(&self) -> [f64; 4] {
+        let a = &self.pipeline.lock().unwrap().params.human[0];
+        [a.upperarm_length_m, a.forearm_length_m, a.hand_length_m, a.shoulder_width_m]
     }
 
     /// The pipeline clock now [s].
@@ -132,6 +150,9 @@ impl PyLivePipeline {
 
     /// Records the run into `path` (`NAME.mcap`; `NAME.mcap.part` while it is written).
     fn record(&mut self, path: std::path::PathBuf) -> PyResult<()> {
+        if self.pipeline.lock().unwrap().recorder.is_some() {
+            return Err(PyRuntimeError::new_err("already recording: stop_recording() first"));
+        }
         let rec = Recorder::create(&path, RecorderOptions::default()).map_err(value_error)?;
         let now = self.clock.now_us();
         self.pipeline.lock().unwrap().record_to(rec, now, &self.urdf_text).map_err(value_error)?;
@@ -163,25 +184,49 @@ impl PyLivePipeline {
     }
 
     /// A command of spec/dashboard.md, `{"type": "command", "name": NAME, ...}`: `estop`,
-    /// `release_estop`, `engage`/`disengage` (the clutch), `calibrate_start`/`calibrate_retry`;
-    /// answered with `{"type": "reply", "name", "ok", "message"}`.
+    /// `release_estop`, `engage`/`disengage` (the clutch), `calibrate_start`, `calibrate_retry`
+    /// (redo the refused pose), `recalibrate_n` (quick N-pose), `load_calibration` (with
+    /// `"calibration"`: a dict of spec/session.md's `calibration.json`); answered with
+    /// `{"type": "reply", "name", "ok", "message"}`.
     fn command<'py>(&self, py: Python<'py>, cmd: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
         let out = PyDict::new(py);
         out.set_item("type", "reply")?;
         let name: Option<String> = cmd.get_item("name")?.map(|v| v.extract()).transpose()?;
         out.set_item("name", name.clone())?;
-        let mut p = self.pipeline.lock().unwrap();
-        let (ok, message) = match name.as_deref() {
-            Some("estop") => (true, { p.emergency_stop(true); "emergency stop: both arms hold".to_string() }),
-            Some("release_estop") => (true, { p.emergency_stop(false); "released: engage with the clutch".to_string() }),
-            Some("engage" | "disengage") => (true, { p.clutch_press(); "clutch pressed".to_string() }),
-            Some("calibrate_start" | "calibrate_retry") => (true, { p.calibration.start(self.clock.now_us()); "calibration started".to_string() }),
-            Some(other) => (false, format!("command {other:?} is not handled by this pipeline: estop, release_estop, engage, disengage, calibrate_start, calibrate_retry")),
-            None => (false, "a command needs a \"name\"".to_string()),
+        let parsed = match name.as_deref() {
+            Some("estop") => Ok(Command::EmergencyStop(true)),
+            Some("release_estop") => Ok(Command::EmergencyStop(false)),
+            Some("engage" | "disengage") => Ok(Command::Clutch),
+            Some("calibrate_start") => Ok(Command::CalibrateStart),
+            Some("calibrate_retry") => Ok(Command::RetryPose),
+            Some("recalibrate_n") => Ok(Command::QuickN),
+            Some("load_calibration") => match cmd.get_item("calibration")? {
+                Some(c) => Ok(Command::LoadCalibration(calibration_from_dict(c.cast::<PyDict>().map_err(|_| PyValueError::new_err("load_calibration: \"calibration\" must be a dict"))?)?)),
+                None => Err("load_calibration needs a \"calibration\" (a dict of calibration.json)".to_string()),
+            },
+            Some(other) => Err(format!("command {other:?} is not handled by this pipeline: {}", COMMANDS.join(", "))),
+            None => Err("a command needs a \"name\"".to_string()),
         };
-        out.set_item("ok", ok)?;
-        out.set_item("message", message)?;
+        let now = self.clock.now_us();
+        let result = parsed.and_then(|c| apply(&mut self.pipeline.lock().unwrap(), c, now));
+        out.set_item("ok", result.is_ok())?;
+        out.set_item("message", result.unwrap_or_else(|e| e))?;
         Ok(out)
+    }
+
+    /// The calibration in use, as spec/session.md's `calibration.json` dict (None before one).
+    fn calibration<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let c = self.pipeline.lock().unwrap().calibration.result.clone();
+        c.map(|c| calibration_dict(py, &c)).transpose()
+    }
+
+    /// Ends the recording now (the run goes on): its final path, None if none was being made.
+    fn stop_recording(&mut self) -> PyResult<Option<std::path::PathBuf>> {
+        let path = self.pipeline.lock().unwrap().finish_recording().map_err(value_error)?;
+        if path.is_some() {
+            self.recording.clone_from(&path);
+        }
+        Ok(path)
     }
 
     /// The whole state as plain Python values (see `hapsuit/commands/run.py` for its use).
@@ -215,6 +260,8 @@ impl PyLivePipeline {
         }
         d.set_item("boards", boards)?;
         let sensors = PyList::empty(py);
+        let q_torso_sensor = p.calibration.q_torso_sensor(&p.sensors);
+        let magcal = self.magcal.lock().unwrap().update(&p.sensors);
         for (k, s) in p.sensors.iter().enumerate() {
             let e = PyDict::new(py);
             e.set_item("segment", hapsuit_core::arm::Segment::ALL[k].name())?;
@@ -223,6 +270,8 @@ impl PyLivePipeline {
             e.set_item("age_s", s.newest.map(|n| (now - n.t_us) as f64 * 1e-6))?;
             e.set_item("mag_disturbed", s.mag_disturbed)?;
             e.set_item("mag_norm_ut", s.mag_norm_ut)?;
+            e.set_item("magcal_progress", magcal[k])?;
+            e.set_item("q_torso_sensor", q_torso_sensor[k].map(|q| hapsuit_core::frames::quat_to_wxyz(&q)))?;
             sensors.append(e)?;
         }
         d.set_item("sensors", sensors)?;
@@ -248,6 +297,10 @@ impl PyLivePipeline {
             e.set_item("engaged", a.mapper.engaged)?;
             e.set_item("wrist_torso_m", p.view.wrist_torso_m[k])?;
             e.set_item("q_human_rad", p.view.q_human_rad[k].map(|q| q.to_vec()))?;
+            // The operator's arm now, held or not (the dashboard draws it whenever there is a
+            // calibration; `q_human_rad` is the teleoperation tick's, only while driving).
+            let live = p.calibration.result.as_ref().and_then(|c| solve_arm(&p.params.human[k], c, &p.sensors, now));
+            e.set_item("q_human_live_rad", live.map(|r| r.q_rad.to_vec()))?;
             e.set_item("target_base_m", p.view.target_base_m[k])?;
             e.set_item("q_cmd_rad", a.q_cmd_rad.clone())?;
             if let Some(r) = state.arm(side) {
@@ -287,6 +340,13 @@ impl PyLivePipeline {
     }
 }
 
+/// The suit's boards, (id, name, kind): hapsuit-runtime's table (`pipeline::boards`).
+#[pyfunction(name = "suit_boards")]
+fn py_suit_boards() -> Vec<(u8, String, &'static str)> {
+    suit_boards().map(|(id, role)| (id, role.name(), role.kind())).collect()
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<PyLivePipeline>()
+    m.add_class::<PyLivePipeline>()?;
+    m.add_function(wrap_pyfunction!(py_suit_boards, m)?)
 }

@@ -17,6 +17,10 @@ BAXTER_LINKS = ("upper_shoulder", "lower_shoulder", "upper_elbow", "lower_elbow"
                 "lower_forearm", "wrist", "hand", "gripper")
 #: Drawn trunk length below the shoulder line [m] (a display choice; the arm model has no pelvis).
 TRUNK_DRAWN_M = 0.5
+#: Where the torso's sensor is drawn: on the chest, in the torso frame [m] (a display choice).
+TORSO_SENSOR_DRAWN_M = (0.10, 0.0, -0.15)
+#: Each arm segment's sensor is drawn midway between the segment's two ends.
+SEGMENT_ENDS = {"upperarm": ("shoulder", "elbow"), "forearm": ("elbow", "wrist"), "hand": ("wrist", "hand")}
 
 
 @dataclass(frozen=True)
@@ -50,6 +54,23 @@ def human_points_torso_m(q_arms_rad: dict[str, np.ndarray], subject: Subject) ->
         pts[f"{side}_wrist"] = (shoulder + np.asarray(wrist)).tolist()
         pts[f"{side}_hand"] = (shoulder + np.asarray(hand)).tolist()
     return pts
+
+
+def sensors_torso(q_torso_sensor: dict[str, list], points: dict[str, list]) -> list[dict]:
+    """Each sensor drawn on its segment: ``{name, segment, p_m, q}`` in the torso frame, ``q`` its
+    orientation q_torso_sensor [w, x, y, z] (from the pipeline), ``p_m`` where it is drawn."""
+    out = []
+    for segment, q in q_torso_sensor.items():
+        if segment == "torso":
+            p = list(TORSO_SENSOR_DRAWN_M)
+        else:
+            side, link = segment.split("_", 1)
+            a, b = (points.get(f"{side}_{end}") for end in SEGMENT_ENDS[link])
+            if a is None or b is None:
+                continue
+            p = ((np.asarray(a) + np.asarray(b)) / 2).tolist()
+        out.append({"name": segment, "segment": segment, "p_m": p, "q": list(q)})
+    return out
 
 
 class BaxterLinks:

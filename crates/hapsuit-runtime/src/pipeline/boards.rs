@@ -31,6 +31,42 @@ pub fn haptic_board(side: Side) -> u8 {
     HAPTIC_BOARD_BASE + if side == Side::Left { 0 } else { 1 }
 }
 
+/// What a board of the suit is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoardRole {
+    Imu(Segment),
+    Haptic(Side),
+}
+
+impl BoardRole {
+    /// The board's name: its segment's (`left_forearm`), or `left_pinch` / `right_pinch`.
+    pub fn name(self) -> String {
+        match self {
+            BoardRole::Imu(s) => s.name(),
+            BoardRole::Haptic(side) => format!("{}_pinch", side.name()),
+        }
+    }
+
+    /// `imu` or `haptic`.
+    pub fn kind(self) -> &'static str {
+        match self {
+            BoardRole::Imu(_) => "imu",
+            BoardRole::Haptic(_) => "haptic",
+        }
+    }
+}
+
+/// What board `board_id` is, if the suit has it.
+pub fn board_role(board_id: u8) -> Option<BoardRole> {
+    imu_segment(board_id).map(BoardRole::Imu).or_else(|| haptic_side(board_id).map(BoardRole::Haptic))
+}
+
+/// Every board of the suit: the IMU boards in the order of [`Segment::ALL`], then the haptic ones.
+pub fn suit_boards() -> impl Iterator<Item = (u8, BoardRole)> {
+    let imu = Segment::ALL.into_iter().map(|s| (imu_board(s), BoardRole::Imu(s)));
+    imu.chain(Side::BOTH.into_iter().map(|s| (haptic_board(s), BoardRole::Haptic(s))))
+}
+
 /// A side's index in the pipeline's per-side arrays (left 0, right 1, as [`Side::BOTH`]).
 pub fn side_index(side: Side) -> usize {
     if side == Side::Left { 0 } else { 1 }
@@ -52,5 +88,18 @@ mod tests {
         }
         assert_eq!(haptic_side(18), None);
         assert_eq!(haptic_side(3), None);
+    }
+
+    #[test]
+    fn the_suit_lists_nine_boards_each_found_by_its_id() {
+        let boards: Vec<_> = suit_boards().collect();
+        assert_eq!(boards.iter().map(|b| b.0).collect::<Vec<_>>(), [1, 2, 3, 4, 5, 6, 7, 16, 17]);
+        for (id, role) in &boards {
+            assert_eq!(board_role(*id), Some(*role));
+        }
+        assert_eq!(boards[2].1.name(), "left_forearm");
+        assert_eq!(boards[8].1.name(), "right_pinch");
+        assert_eq!((boards[0].1.kind(), boards[7].1.kind()), ("imu", "haptic"));
+        assert_eq!(board_role(9), None);
     }
 }

@@ -5,6 +5,7 @@
 //! refusal — is in [`CalibrationView`].
 
 use hapsuit_core::arm::calibration::window_mean;
+use hapsuit_core::arm::calibration::CalibrationError;
 use hapsuit_core::arm::{Calibration, CalibrationParams, Pose, PoseWindows, Segment};
 use nalgebra::UnitQuaternion;
 
@@ -60,15 +61,25 @@ pub struct LiveCalibration {
     poses: Vec<[UnitQuaternion<f64>; 3]>,
     pub result: Option<Calibration>,
     now_us: i64,
+    /// What the capture under way is for when it is not the full protocol.
+    redo: Option<Redo>,
+}
+
+/// A capture that is not the full protocol: one pose again, or the quick N-pose re-calibration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Redo {
+    Pose(usize),
+    QuickN,
 }
 
 impl LiveCalibration {
     pub fn new(params: LiveCalibrationParams) -> Self {
-        Self { params, phase: Phase::Idle, segments: vec![], window: vec![], poses: vec![], result: None, now_us: 0 }
+        Self { params, phase: Phase::Idle, segments: vec![], window: vec![], poses: vec![], result: None, now_us: 0, redo: None }
     }
 
     /// Starts (or restarts) at `now_us`; the calibration so far stays in use until a new one is made.
     pub fn start(&mut self, now_us: i64) {
+        self.redo = None;
         self.phase = Phase::WarmUp { until_us: now_us + (self.params.warm_up_s * 1e6) as i64 };
     }
 
@@ -109,8 +120,7 @@ impl LiveCalibration {
             self.poses[k][index] = window_mean(w).unwrap_or_else(UnitQuaternion::identity);
             w.clear();
         }
-        if index < 2 {
-            self.phase = Phase::Capture { index: index + 1, still_since_us: None, moved: false };
+        if self.pose_captured(index) {
             return;
         }
         let windows: Vec<PoseWindows> =
@@ -141,6 +151,86 @@ impl LiveCalibration {
         let residual_rms_deg =
             self.result.as_ref().map(|c| c.residuals.iter().map(|r| (r.segment, r.rms_deg())).collect()).unwrap_or_default();
         CalibrationView { phase, countdown_s, progress, residual_rms_deg, message }
+    }
+
+    // --- the wizard's operations beyond the protocol (the dashboard's commands) ---
+
+    /// After pose `index` was captured: the next pose of the protocol, or the end of a quick
+    /// N-pose re-calibration. Returns whether the capture is over; otherwise the caller fits all
+    /// three poses (the protocol's last pose, or one pose redone).
+    fn pose_captured(&mut self, index: usize) -> bool {
+        match self.redo.take() {
+            None if index < 2 => {
+                self.phase = Phase::Capture { index: index + 1, still_since_us: None, moved: false };
+                true
+            }
+            Some(Redo::QuickN) => {
+                let n_pose: Vec<_> = self.segments.iter().zip(&self.poses).map(|(s, q)| (*s, q[0])).collect();
+                self.phase = match &self.result {
+                    Some(c) => {
+                        self.result = Some(c.recalibrate_n_pose(&n_pose));
+                        Phase::Done
+                    }
+                    None => Phase::Refused("the quick N-pose re-calibration needs a calibration to keep the heading of".into()),
+                };
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Redoes the pose that made the fit refuse, keeping the other two; the subject moves, then
+    /// holds that pose still. The fit is deterministic, so the pose is found by fitting the
+    /// captured poses again. Returns the pose to hold.
+    pub fn retry_pose(&mut self) -> Result<Pose, String> {
+        if !matches!(self.phase, Phase::Refused(_)) || self.segments.is_empty() {
+            return Err("no refused calibration to retry: start the calibration".into());
+        }
+        let windows: Vec<PoseWindows> =
+            self.segments.iter().zip(&self.poses).map(|(s, q)| PoseWindows { segment: *s, q_earth_sensor: *q }).collect();
+        match Calibration::from_poses(&windows, &self.params.fit) {
+            Err(CalibrationError::PoseMisfit { pose, .. }) => {
+                let index = Pose::ALL.iter().position(|p| *p == pose).expect("a pose of the protocol");
+                self.window.iter_mut().for_each(Vec::clear);
+                self.redo = Some(Redo::Pose(index));
+                self.phase = Phase::Capture { index, still_since_us: None, moved: false };
+                Ok(pose)
+            }
+            Err(e) => Err(format!("{e}: not one pose to redo; start the calibration again")),
+            Ok(_) => Err("the captured poses fit: nothing to retry".into()),
+        }
+    }
+
+    /// Starts the quick re-calibration from one N-pose (a strap slipped): the heading is kept and
+    /// each sensor's mounting is re-solved ([`Calibration::recalibrate_n_pose`]).
+    pub fn quick_n(&mut self, now_us: i64) -> Result<(), String> {
+        if self.result.is_none() {
+            return Err("the quick N-pose re-calibration needs a calibration (calibrate or load one first)".into());
+        }
+        if matches!(self.phase, Phase::WarmUp { .. } | Phase::Capture { .. }) {
+            return Err("a calibration is under way".into());
+        }
+        self.redo = Some(Redo::QuickN);
+        self.phase = Phase::WarmUp { until_us: now_us };
+        Ok(())
+    }
+
+    /// Uses a saved calibration from now on (spec/session.md's `calibration.json`).
+    pub fn load(&mut self, calibration: Calibration) {
+        self.redo = None;
+        self.result = Some(calibration);
+        self.phase = Phase::Done;
+    }
+
+    /// Each sensor's orientation in the torso frame T, q_torso_sensor = q_earth_torso⁻¹ ⊗
+    /// q_earth_sensor with q_earth_torso from the torso sensor and its mounting (indexed as
+    /// [`Segment::ALL`]; None without a calibration, a torso sensor, or an estimate).
+    pub fn q_torso_sensor(&self, sensors: &[SensorFilter; 7]) -> [Option<UnitQuaternion<f64>>; 7] {
+        let q_earth_torso = self.result.as_ref().and_then(|c| {
+            let torso = sensors[Segment::Torso.index()].newest?;
+            c.q_earth_segment(Segment::Torso, &torso.q_earth_sensor)
+        });
+        std::array::from_fn(|k| Some(q_earth_torso?.inverse() * sensors[k].newest?.q_earth_sensor))
     }
 }
 
@@ -206,5 +296,66 @@ mod tests {
         let msg = bad.view().message.unwrap();
         assert!(msg.starts_with("left_forearm"), "{msg}");
         assert!(bad.result.is_none());
+    }
+
+    /// Plays `script` (pose or moving, ticks of 10 ms) from `*t`; `x` the mountings, `bad_t`
+    /// the slipped sensor during T-poses.
+    fn play(cal: &mut LiveCalibration, sensors: &mut [SensorFilter; 7], script: &[(Option<Pose>, usize)], t: &mut i64, x: &[UnitQuaternion<f64>; 7], bad_t: bool) {
+        for &(pose, ticks) in script {
+            for _ in 0..ticks {
+                *t += 10_000;
+                show(sensors, pose, 1.1, x, *t, bad_t);
+                cal.tick(*t, sensors);
+            }
+        }
+    }
+
+    #[test]
+    fn a_refused_pose_is_retried_alone_and_a_quick_n_pose_moves_one_mounting() {
+        let est = build(Method::Hapsuit, &Params::new()).unwrap();
+        let mut sensors: [SensorFilter; 7] = std::array::from_fn(|_| SensorFilter::new(est.clone()));
+        let mut x: [UnitQuaternion<f64>; 7] = std::array::from_fn(|k| UnitQuaternion::from_euler_angles(0.2 * k as f64, -0.4, 0.1 * k as f64));
+        let mut cal = LiveCalibration::new(LiveCalibrationParams { warm_up_s: 0.5, window_s: 0.3, ..Default::default() });
+        assert!(cal.retry_pose().is_err(), "nothing to retry before a calibration");
+        assert!(cal.quick_n(0).is_err(), "no heading to keep yet");
+        cal.start(0);
+        let mut t = 0;
+        let protocol = [(Some(Pose::N), 120), (None, 20), (Some(Pose::T), 40), (None, 20), (Some(Pose::F), 40)];
+        play(&mut cal, &mut sensors, &protocol, &mut t, &x, true);
+        assert_eq!(cal.view().phase, "refused");
+        // The T-pose is redone (after a movement), N and F are kept: the subject never shows them again.
+        assert_eq!(cal.retry_pose(), Ok(Pose::T));
+        assert_eq!(cal.view().phase, "t");
+        play(&mut cal, &mut sensors, &[(Some(Pose::T), 40)], &mut t, &x, false);
+        assert_eq!(cal.view().phase, "t", "a retried pose waits for a movement first");
+        play(&mut cal, &mut sensors, &[(None, 20), (Some(Pose::T), 40)], &mut t, &x, false);
+        assert_eq!(cal.view().phase, "done", "{:?}", cal.phase);
+        let c = cal.result.clone().unwrap();
+        assert!((c.heading_rad - 1.1).abs() < 1e-6, "{}", c.heading_rad);
+        for (k, seg) in Segment::ALL.iter().enumerate() {
+            assert!(c.mounting(*seg).unwrap().angle_to(&x[k]) < 1e-6, "{seg}");
+        }
+        assert!(cal.retry_pose().is_err(), "a calibration that fits has nothing to retry");
+        // Each sensor in the torso frame is its segment's pose orientation times its mounting.
+        for (k, q) in cal.q_torso_sensor(&sensors).iter().enumerate() {
+            let expected = q_torso_segment_in_pose(Segment::ALL[k], Pose::T) * x[k];
+            assert!(q.unwrap().angle_to(&expected) < 1e-6, "{}", Segment::ALL[k]);
+        }
+        // The left forearm's strap slips by 0.4 rad; one N-pose re-solves its mounting, heading kept.
+        x[2] = UnitQuaternion::from_euler_angles(0.0, 0.0, 0.4) * x[2];
+        cal.quick_n(t).unwrap();
+        play(&mut cal, &mut sensors, &[(Some(Pose::N), 45)], &mut t, &x, false);
+        assert_eq!(cal.view().phase, "done", "{:?}", cal.phase);
+        let q = cal.result.as_ref().unwrap();
+        assert_eq!(q.heading_rad, c.heading_rad);
+        for (k, seg) in Segment::ALL.iter().enumerate() {
+            assert!(q.mounting(*seg).unwrap().angle_to(&x[k]) < 1e-6, "{seg}");
+        }
+        assert!(q.residuals.is_empty(), "an N-pose-only mounting has no three-pose residual");
+        // A saved calibration loads as done.
+        let mut fresh = LiveCalibration::new(LiveCalibrationParams::default());
+        fresh.load(c.clone());
+        assert_eq!(fresh.view().phase, "done");
+        assert_eq!(fresh.result, Some(c));
     }
 }

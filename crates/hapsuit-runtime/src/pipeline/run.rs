@@ -2,13 +2,14 @@
 //! datagrams from the UDP endpoint (waiting at most until the next tick), at each tick it runs
 //! [`Pipeline::tick`] and sends what the receiver queued (Welcomes, Pings, set-points). The
 //! pipeline sits behind a mutex so that the operator's side (dashboard snapshot, e-stop, clutch)
-//! reaches it between datagrams.
+//! reaches it between datagrams; [`apply`] carries out the operator's [`Command`]s.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
+use hapsuit_core::arm::Calibration;
 use hapsuit_proto::MAX_PACKET_LEN;
 
 use super::live::{Pipeline, PipelineError};
@@ -65,4 +66,49 @@ pub fn spawn(
     stop: Arc<AtomicBool>,
 ) -> JoinHandle<Result<(), RunError>> {
     std::thread::spawn(move || run_loop(&pipeline, &mut udp, &clock, end_us, &stop))
+}
+
+/// An operator's command (the dashboard's, spec/dashboard.md), carried out between datagrams.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    /// The emergency stop on (both arms hold at once) or off (the clutch engages again).
+    EmergencyStop(bool),
+    /// A press of the clutch (engages or disengages).
+    Clutch,
+    CalibrateStart,
+    /// Redo the pose the calibration refused, keeping the others.
+    RetryPose,
+    /// Re-calibrate from one N-pose, keeping the heading.
+    QuickN,
+    /// Use a saved calibration.
+    LoadCalibration(Calibration),
+}
+
+/// Carries out `cmd` at `now_us`: what was done, or why it was not.
+pub fn apply(p: &mut Pipeline, cmd: Command, now_us: i64) -> Result<String, String> {
+    match cmd {
+        Command::EmergencyStop(true) => {
+            p.emergency_stop(true);
+            Ok("emergency stop: both arms hold".into())
+        }
+        Command::EmergencyStop(false) => {
+            p.emergency_stop(false);
+            Ok("released: engage with the clutch".into())
+        }
+        Command::Clutch => {
+            p.clutch_press();
+            Ok("clutch pressed".into())
+        }
+        Command::CalibrateStart => {
+            p.calibration.start(now_us);
+            Ok("calibration started".into())
+        }
+        Command::RetryPose => p.calibration.retry_pose().map(|pose| format!("redo the {}-pose: move, then hold it still", pose.name())),
+        Command::QuickN => p.calibration.quick_n(now_us).map(|()| "quick re-calibration: hold the N-pose still".into()),
+        Command::LoadCalibration(c) => {
+            let n = c.mountings.len();
+            p.calibration.load(c);
+            Ok(format!("calibration loaded ({n} sensors)"))
+        }
+    }
 }

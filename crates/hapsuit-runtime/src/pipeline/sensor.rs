@@ -86,6 +86,11 @@ impl SensorFilter {
     pub fn restart(&mut self) {
         self.last_board_us = None;
     }
+
+    /// The estimator, for its diagnostics (the wizard's magnetometer calibration progress).
+    pub fn estimator(&self) -> &Estimator {
+        &self.estimator
+    }
 }
 
 #[cfg(test)]
