@@ -23,7 +23,10 @@ function connect() {
   socket.onclose = () => { status.textContent = 'disconnected, retrying'; status.className = 'bad'; setTimeout(connect, 1000); };
   socket.onmessage = (ev) => {
     const msg = JSON.parse(ev.data);
-    if (msg.type === 'state') onState(msg);
+    if (msg.type === 'state') {
+      onState(msg);
+      socket.send('{"type":"ack"}'); // drawn: the server sends the next state (spec/dashboard.md)
+    }
     else if (msg.type === 'reply') onReply(msg);
   };
 }
@@ -32,7 +35,8 @@ function onState(s) {
   app.state = s;
   app.frames += 1;
   view.update(s);
-  document.getElementById('clock').textContent = `t = ${(s.t_us / 1e6).toFixed(2)} s`;
+  // The pipeline clock counts from the Unix epoch (scaled when the simulation runs faster).
+  document.getElementById('clock').textContent = `pipeline ${new Date(s.t_us / 1000).toISOString().slice(11, 22)} UTC`;
   renderBoards(document.querySelector('#boards tbody'), s.boards || []);
   renderCalibration(s.calibration || {});
   renderTeleop(s.teleop || {});

@@ -51,7 +51,8 @@ export function renderCalibration(cal) {
 
 export function renderTeleop(t) {
   const hold = document.getElementById('hold');
-  hold.textContent = t.hold ? `robot holds: ${t.hold}` : 'teleoperating';
+  const engaged = Object.values(t.engaged || {}).some((e) => e);
+  hold.textContent = t.hold ? `robot holds: ${t.hold}` : (engaged ? 'teleoperating' : '');
   hold.className = t.hold ? 'bad' : 'ok';
   const estop = document.getElementById('estop');
   estop.classList.toggle('active', !!t.estop);

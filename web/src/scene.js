@@ -5,7 +5,10 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
 import URDFLoader from 'urdf-loader';
+import { clusterVertices } from './simplify.js';
 
+// The robot's meshes are drawn simplified to this cell size [m] (simplify.js).
+const MESH_CELL_M = 0.012;
 // Where the subject is drawn, beside the robot: an offset of the torso frame's origin in the view.
 const HUMAN_OFFSET_M = new THREE.Vector3(-1.4, 0, 1.0);
 const BONES = [
@@ -14,9 +17,19 @@ const BONES = [
   ['right_shoulder', 'right_elbow'], ['right_elbow', 'right_wrist'], ['right_wrist', 'right_hand'],
 ];
 
+// Whether WebGL is drawn by the CPU (SwiftShader, llvmpipe): no GPU.
+function softwareRenderer() {
+  const gl = document.createElement('canvas').getContext('webgl2');
+  const info = gl && gl.getExtension('WEBGL_debug_renderer_info');
+  const name = info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : '';
+  gl?.getExtension('WEBGL_lose_context')?.loseContext();
+  return /swiftshader|llvmpipe|software/i.test(name);
+}
+
 export class SceneView {
   constructor(canvas) {
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    // Multisampling doubles the cost of a frame in a software renderer (no GPU): off there.
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !softwareRenderer(), preserveDrawingBuffer: true });
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0x1b1f24);
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.05, 50);
@@ -77,7 +90,7 @@ export class SceneView {
       const name = path.split('/').pop().replace(/\.dae$/i, '');
       const file = meshNames.includes(name) ? name : (meshNames.includes(name + '_collision') ? name + '_collision' : null);
       if (!file) { done(new THREE.Group()); return; }
-      stl.load(`${meshBase}/${file}.STL`, (geom) => done(new THREE.Mesh(geom, material)), undefined, () => done(new THREE.Group()));
+      stl.load(`${meshBase}/${file}.STL`, (geom) => done(new THREE.Mesh(clusterVertices(geom, MESH_CELL_M), material)), undefined, () => done(new THREE.Group()));
     };
     return new Promise((resolve, reject) => {
       loader.load(urdfUrl, (robot) => {

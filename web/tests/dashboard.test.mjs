@@ -1,73 +1,236 @@
-// The page in real headless chromium against a server whose state comes from the core's
-// kinematics: every board shows, the drawn skeleton and robot are the state the server sent
-// (within 1 mm), and the operator's commands reach the server.
+// The page in real headless chromium against the real chain (tests/live_server.py): the simulated
+// suit's nine boards on UDP → the live pipeline → the simulated Baxter, on one scaled clock. Every
+// board shows connected; the wizard shows the magnetometer calibration, then the poses, and ends
+// calibrated (or shows the refusal and retries the pose it names); a calibration is saved and
+// loaded; what the 3-D view draws is the state the server sent (within 1 mm); a recording starts,
+// stops and is listed; the emergency stop holds the simulated robot. Screenshots in web/test-artifacts/.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync, existsSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { fileURLToPath } from 'node:url';
 import path from 'node:path';
 import { launch, startServer } from './browser.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '..', '..');
-const python = process.env.HAPSUIT_PYTHON || path.join(root, '.venv', 'bin', 'python');
+const python = path.resolve(process.env.HAPSUIT_PYTHON || path.join(root, '.venv', 'bin', 'python'));
 const artefacts = path.join(root, 'web', 'test-artifacts');
-let server, browser, page;
+// Simulated seconds per real second: the suit's protocol (~40 s) and task (~34 s) take ~50 s,
+// and the tests that need the operator moving (skeleton, emergency stop) run during the task.
+const CLOCK_SCALE = '1.5';
+const BOARDS = ['torso', 'left_upperarm', 'left_forearm', 'left_hand', 'right_upperarm', 'right_forearm',
+  'right_hand', 'left_pinch', 'right_pinch'];
+const IMUS = BOARDS.slice(0, 7);
+let server, browser, page, out;
+const errors = [];
 
 before(async () => {
   mkdirSync(artefacts, { recursive: true });
-  server = await startServer(spawn, python, [path.join(here, 'fixture_server.py')], { cwd: root });
+  out = mkdtempSync(path.join(tmpdir(), 'hapsuit-dash-'));
+  server = await startServer(spawn, python, [path.join(here, 'live_server.py'), out, CLOCK_SCALE], { cwd: root });
   browser = await launch();
-  page = await browser.newPage({ viewport: { width: 1400, height: 800 } });
-  const errors = [];
+  page = await browser.newPage({ viewport: { width: 1400, height: 860 } });
   page.on('pageerror', (e) => errors.push(e.message));
   await page.goto(server.url);
   await page.waitForFunction(() => window.hapsuit && window.hapsuit.frames > 3, null, { timeout: 30000 })
     .catch((e) => { throw new Error(`page never drew a state (${errors.join('; ')}): ${e.message}`); });
+  server.proc.stdin.write('start\n');  // the page is up: the suit and the pipeline start
 });
 
 after(async () => {
   if (browser) await browser.close();
   if (server) server.stop();
+  if (out) rmSync(out, { recursive: true, force: true });
+  assert.deepEqual(errors, [], 'no errors on the page');
 });
 
-test('every board is listed as connected', async () => {
-  const rows = await page.$$eval('#boards tbody tr', (trs) => trs.map((tr) => [tr.dataset.board, tr.cells[2].textContent]));
-  const sent = await page.evaluate(() => window.hapsuit.state.boards.map((b) => b.id));
-  assert.deepEqual(rows.map((r) => r[0]), sent);
-  assert.equal(rows.length, 7);
-  for (const [, link] of rows) assert.equal(link, 'connected');
+const state = () => page.evaluate(() => window.hapsuit.state);
+
+// Clicks a button and resolves the server's reply to the command it sent.
+async function command(selector) {
+  const n = await page.evaluate(() => window.hapsuit.replies.length);
+  await page.click(selector);
+  await page.waitForFunction((k) => window.hapsuit.replies.length > k, n, { timeout: 5000 });
+  return page.evaluate(() => window.hapsuit.replies.at(-1));
+}
+
+test('every board of the suit is listed as connected', async () => {
+  await page.waitForFunction(() => {
+    const rows = [...document.querySelectorAll('#boards tbody tr')];
+    return rows.length === 9 && rows.every((tr) => tr.cells[2].textContent === 'connected');
+  }, null, { timeout: 20000 });
+  const rows = await page.$$eval('#boards tbody tr', (trs) => trs.map((tr) => [tr.dataset.board, tr.cells[1].textContent, Number(tr.cells[3].textContent)]));
+  assert.deepEqual(rows.map((r) => r[0]), BOARDS);
+  assert.deepEqual(rows.map((r) => r[1]), [...Array(7).fill('imu'), 'haptic', 'haptic']);
+  for (const [id, , rate] of rows.slice(0, 7)) assert.ok(rate > 20, `${id}: ${rate} packets/s`);
+  await page.screenshot({ path: path.join(artefacts, 'dashboard-boards.png') });
 });
 
-test('the drawn skeleton and robot are the state the server sent, within 1 mm', async () => {
-  for (let i = 0; i < 3; i++) {  // three different instants: the arms move between them
-    const { drawnHuman, sentHuman, drawnRobot, sentRobot } = await page.evaluate(() => {
-      const s = window.hapsuit.state;
-      const names = Object.keys(s.robot.links_m);
-      return { drawnHuman: window.hapsuit.scene.humanPoints(), sentHuman: s.human.points_torso_m,
-        drawnRobot: window.hapsuit.scene.robotLinkPositions(names), sentRobot: s.robot.links_m };
+test('the wizard shows each sensor\'s magnetometer calibration, then the N-, T- and F-poses, and ends', async () => {
+  const stages = [];
+  const magcal = [];
+  let s;
+  for (const deadline = Date.now() + 60000; Date.now() < deadline;) {
+    s = await page.evaluate(() => ({
+      stage: document.getElementById('cal-stage').dataset.stage,
+      bars: Object.fromEntries([...document.querySelectorAll('#cal-magcal .magcal')].map((d) => [d.dataset.sensor, Number(d.dataset.progress)])),
+      sent: window.hapsuit.state.calibration.magcal,
+    }));
+    if (stages.at(-1) !== s.stage) stages.push(s.stage);
+    if (s.stage === 'warm_up') magcal.push(s);
+    if (s.stage === 'done' || s.stage === 'refused') break;
+    await page.waitForTimeout(100);
+  }
+  const order = stages.filter((x) => ['warm_up', 'n', 't', 'f', 'done', 'refused'].includes(x));
+  assert.deepEqual(order.slice(0, 4), ['warm_up', 'n', 't', 'f'], `stages seen: ${stages}`);
+  assert.ok(['done', 'refused'].includes(order.at(-1)), `stages seen: ${stages}`);
+  // The bars are the pipeline's progress, one per IMU; they only grow, and the turning arms get there.
+  assert.ok(magcal.length > 5);
+  for (const m of magcal) {
+    assert.deepEqual(Object.keys(m.bars).sort(), [...IMUS].sort());
+    assert.deepEqual(m.bars, m.sent);
+  }
+  for (const name of IMUS) {
+    const p = magcal.map((m) => m.bars[name]);
+    assert.ok(p.every((v, i) => i === 0 || v >= p[i - 1]), `${name}: ${p}`);
+  }
+  const last = magcal.at(-1).bars;
+  assert.ok(IMUS.filter((n) => last[n] === 1).length >= 3, `magnetometer calibrations at the end of the warm-up: ${JSON.stringify(last)}`);
+  await page.screenshot({ path: path.join(artefacts, 'dashboard-calibration.png') });
+
+  const text = await page.textContent('#cal-stage');
+  if (order.at(-1) === 'done') {
+    assert.match(text, /^calibrated/);
+    const residuals = await page.$$eval('#cal-residuals tbody tr', (trs) => trs.map((tr) => tr.dataset.sensor));
+    assert.deepEqual(residuals.sort(), [...IMUS].sort());
+    assert.equal(await page.isDisabled('#cal-retry'), true);
+    return;
+  }
+  // Refused: the page names the sensor and the pose; Retry redoes that pose alone.
+  const { message } = (await state()).calibration;
+  const m = message.match(/^(\w+): the ([NTF])-pose differs/);
+  assert.ok(m, `refusal message: ${message}`);
+  assert.ok(text.includes(message) && (await page.getAttribute('#cal-stage', 'class')) === 'bad');
+  const reply = await command('#cal-retry');
+  assert.equal(reply.ok, true, reply.message);
+  assert.match(reply.message, new RegExp(`redo the ${m[2]}-pose`));
+  await page.waitForFunction((p) => window.hapsuit.state.calibration.stage === p, m[2].toLowerCase(), { timeout: 5000 });
+  await page.screenshot({ path: path.join(artefacts, 'dashboard-retry.png') });
+});
+
+test('a subject\'s calibration is saved and loaded from the page', async () => {
+  const dir = path.join(out, 'calibrations');
+  if ((await state()).calibration.stage !== 'done') {
+    // The sim subject's calibration was refused: load a made-up one (the heading and mountings
+    // are the file's; the chain runs on it all the same).
+    mkdirSync(dir, { recursive: true });
+    const mountings = Object.fromEntries(IMUS.map((n) => [n, [1, 0, 0, 0]]));
+    writeFileSync(path.join(dir, 'sim.json'), JSON.stringify({ format: 'hapsuit-calibration/1', heading_rad: 0.3, mountings, residuals: {} }));
+  } else {
+    await page.fill('#cal-name', 'sim');
+    const saved = await command('#cal-save');
+    assert.equal(saved.ok, true, saved.message);
+  }
+  const original = JSON.parse(readFileSync(path.join(dir, 'sim.json'), 'utf8'));
+  await page.fill('#cal-name', 'nobody');
+  const missing = await command('#cal-load');
+  assert.equal(missing.ok, false);
+  assert.match(missing.message, /no saved calibration/);
+  await page.fill('#cal-name', '../etc');
+  assert.match((await command('#cal-load')).message, /expected a name of letters/);
+  await page.fill('#cal-name', 'sim');
+  const loaded = await command('#cal-load');
+  assert.equal(loaded.ok, true, loaded.message);
+  await page.waitForFunction(() => window.hapsuit.state.calibration.stage === 'done', null, { timeout: 5000 });
+  await page.fill('#cal-name', 'sim-copy');
+  const saved = await command('#cal-save');
+  assert.equal(saved.ok, true, saved.message);
+  const copy = JSON.parse(readFileSync(path.join(dir, 'sim-copy.json'), 'utf8'));
+  assert.equal(copy.format, 'hapsuit-calibration/1');
+  assert.ok(Math.abs(copy.heading_rad - original.heading_rad) < 1e-12);
+  for (const [name, q] of Object.entries(original.mountings)) {
+    const dot = q.reduce((acc, v, k) => acc + v * copy.mountings[name][k], 0);
+    assert.ok(Math.abs(Math.abs(dot) - 1) < 1e-9, `${name}: ${copy.mountings[name]} vs ${q}`);
+  }
+});
+
+test('the drawn skeleton, sensors and robot are the state the server sent, within 1 mm', async () => {
+  await page.waitForFunction(() => Object.keys(window.hapsuit.state.human.points_torso_m).length === 10
+    && window.hapsuit.state.human.sensors.length === 7, null, { timeout: 10000 });
+  const moved = { human: 0, robot: 0 };
+  let previous = null;
+  for (let i = 0; i < 4; i++) {  // four instants: the operator moves between them
+    const f = await page.evaluate(() => {
+      const s = window.hapsuit.state, v = window.hapsuit.scene;
+      return { t: s.t_us, drawnHuman: v.humanPoints(), sentHuman: s.human.points_torso_m, drawnSensors: v.sensorPoses(),
+        sentSensors: s.human.sensors, drawnRobot: v.robotLinkPositions(Object.keys(s.robot.links_m)), sentRobot: s.robot.links_m };
     });
-    assert.equal(Object.keys(drawnHuman).length, Object.keys(sentHuman).length);
-    assert.equal(Object.keys(drawnRobot).length, Object.keys(sentRobot).length);
     const check = (drawn, sent, what) => {
+      assert.deepEqual(Object.keys(drawn).sort(), Object.keys(sent).sort(), what);
       for (const [name, p] of Object.entries(sent)) {
         const d = Math.hypot(...p.map((v, k) => v - drawn[name][k]));
         assert.ok(d < 1e-3, `${what} ${name}: drawn ${drawn[name]} vs sent ${p} (${(d * 1000).toFixed(2)} mm)`);
       }
     };
-    check(drawnHuman, sentHuman, 'skeleton');
-    check(drawnRobot, sentRobot, 'robot');
-    await page.waitForTimeout(300);
+    check(f.drawnHuman, f.sentHuman, 'skeleton');
+    check(f.drawnRobot, f.sentRobot, 'robot');
+    check(Object.fromEntries(Object.entries(f.drawnSensors).map(([n, x]) => [n, x.p_m])),
+      Object.fromEntries(f.sentSensors.map((x) => [x.name, x.p_m])), 'sensor');
+    for (const x of f.sentSensors) {
+      const q = f.drawnSensors[x.name].q;
+      const dot = Math.abs(q.reduce((acc, v, k) => acc + v * x.q[k], 0));
+      assert.ok(2 * Math.acos(Math.min(1, dot)) < 1e-3, `sensor ${x.name}: drawn ${q} vs sent ${x.q}`);
+    }
+    if (previous) {
+      moved.human = Math.max(moved.human, ...Object.keys(f.sentHuman).map((n) => Math.hypot(...f.sentHuman[n].map((v, k) => v - previous.sentHuman[n][k]))));
+    }
+    previous = f;
+    await page.waitForTimeout(400);
   }
+  assert.ok(moved.human > 1e-3, `the operator's skeleton moved ${moved.human} m over the instants`);
   await page.screenshot({ path: path.join(artefacts, 'dashboard.png') });
 });
 
-test('engage and the emergency stop reach the server and come back in the state', async () => {
-  await page.click('#engage-left');
-  await page.waitForFunction(() => window.hapsuit.state.teleop.engaged.left === true, null, { timeout: 5000 });
-  await page.click('#estop');
-  await page.waitForFunction(() => window.hapsuit.state.teleop.estop === true, null, { timeout: 5000 });
+test('the emergency stop holds the simulated robot', async () => {
+  const joints = async () => (await state()).robot.joints;
+  const change = (a, b) => Math.max(...Object.keys(a).map((n) => Math.abs(a[n] - b[n])));
+  // The simulated operator engages through its clutch; when an arm is not engaged, the page's
+  // button engages (a clutch press toggles, so only while none is).
+  let moving = 0;
+  for (const deadline = Date.now() + 12000; Date.now() < deadline && moving < 1e-3;) {
+    if (!Object.values((await state()).teleop.engaged).some((e) => e)) await command('#engage-right');
+    const a = await joints();
+    await page.waitForTimeout(300);
+    moving = change(a, await joints());
+  }
+  assert.ok(moving >= 1e-3, `the robot never moved (${moving} rad in 0.3 s)`);
+  const reply = await command('#estop');
+  assert.equal(reply.ok, true);
+  await page.waitForFunction(() => window.hapsuit.state.teleop.estop === true, null, { timeout: 2000 });
   assert.match(await page.textContent('#estop'), /E-STOP ACTIVE/);
+  assert.match(await page.textContent('#hold'), /robot holds: emergency stop/);
+  await page.waitForTimeout(200);
+  const held = await joints();
+  await page.waitForTimeout(1000);
+  const after1s = await joints();
+  assert.ok(change(held, after1s) < 1e-4, `joints changed by ${change(held, after1s)} rad while held (moving: ${moving} rad/0.3 s)`);
   await page.screenshot({ path: path.join(artefacts, 'dashboard-estop.png') });
+  assert.equal((await command('#estop')).ok, true, 'released');
+  await page.waitForFunction(() => window.hapsuit.state.teleop.estop === false, null, { timeout: 2000 });
+});
+
+test('a recording starts, stops and is listed', async () => {
+  const started = await command('#rec-toggle');
+  assert.equal(started.ok, true, started.message);
+  await page.waitForFunction(() => window.hapsuit.state.recording.active, null, { timeout: 5000 });
+  assert.match(await page.textContent('#rec-path'), /recording to .*run-.*\.mcap/);
+  await page.waitForTimeout(500);
+  const stopped = await command('#rec-toggle');
+  assert.equal(stopped.ok, true, stopped.message);
+  const name = path.basename(stopped.message.replace(/^recorded /, ''));
+  assert.ok(existsSync(path.join(out, 'recordings', name)), `${name} written`);
+  await page.waitForFunction((n) => [...document.querySelectorAll('#rec-list li')].some((li) => li.textContent === n), name, { timeout: 5000 });
+  assert.equal((await state()).recording.active, false);
 });

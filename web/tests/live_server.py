@@ -1,7 +1,8 @@
 """The real chain for the page's browser tests: the simulated suit (``hapsuit._core.sim_suit``, its
 nine boards on UDP in the wire format) streaming to the live pipeline (``LivePipeline``, the
 simulated Baxter), served by the dashboard, all on one scaled clock. Prints the dashboard's URL
-on its first line, then serves until stdin closes.
+on its first line; starts the pipeline and the suit at the first line read from stdin (so the
+page sees the whole protocol), then serves until stdin closes.
 
 Usage: live_server.py OUT_DIR [CLOCK_SCALE]   (recordings and calibrations go in OUT_DIR)"""
 
@@ -26,14 +27,15 @@ def main(out: Path, clock_scale: float) -> None:
     pipe = _core.LivePipeline(urdf, key, port=0, clock_scale=clock_scale, objects=scene_objects(scene),
                               lengths_m=_core.sim_suit_subject_lengths(SEED), host="127.0.0.1",
                               warm_up_s=SIM_WARM_UP_S)
+    dash = Dashboard(LiveSource(pipe, record_dir=out / "recordings", calibration_dir=out / "calibrations"), port=0)
+    handle = dash.start_in_thread()
+    print(dash.url, flush=True)
+    sys.stdin.readline()
     pipe.start(None)
     suit = threading.Thread(target=_core.sim_suit, daemon=True, kwargs=dict(
         host="127.0.0.1", port=pipe.port, key=key, scene_toml=scene.read_text(), urdf_text=urdf, seed=SEED,
         clock_scale=clock_scale))
     suit.start()
-    dash = Dashboard(LiveSource(pipe, record_dir=out / "recordings", calibration_dir=out / "calibrations"), port=0)
-    handle = dash.start_in_thread()
-    print(dash.url, flush=True)
     sys.stdin.read()
     handle.stop()
     pipe.stop()

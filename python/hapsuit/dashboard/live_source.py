@@ -18,6 +18,7 @@ from hapsuit.recording import list_recordings
 BOARD_NAMES = {board_id: (name, kind) for board_id, name, kind in _core.suit_boards()}
 BAXTER_JOINTS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
 SUBJECT_NAME = re.compile(r"[A-Za-z0-9_-]{1,64}")
+BAD_SUBJECT = "subject {!r}: expected a name of letters, digits, '_' or '-' (1 to 64)"
 
 
 class LiveSource:
@@ -104,10 +105,11 @@ class LiveSource:
                           "files": self._recording_files()},
         }
 
-    def _calibration_path(self, cmd: dict) -> Path:
+    def _calibration_path(self, cmd: dict) -> Path | None:
+        """The subject's calibration file, None for a name that is not one (no paths)."""
         subject = cmd.get("subject")
         if not isinstance(subject, str) or not SUBJECT_NAME.fullmatch(subject):
-            raise ValueError(f"subject {subject!r}: expected a name of letters, digits, '_' or '-' (1 to 64)")
+            return None
         return self.calibration_dir / f"{subject}.json"
 
     def command(self, cmd: dict) -> dict:
@@ -130,10 +132,14 @@ class LiveSource:
             if calibration is None:
                 return {"ok": False, "message": "no calibration to save yet"}
             path = self._calibration_path(cmd)
+            if path is None:
+                return {"ok": False, "message": BAD_SUBJECT.format(cmd.get("subject"))}
             save_calibration(calibration, path)
             return {"ok": True, "message": f"saved {path}"}
         if name == "load_calibration":
             path = self._calibration_path(cmd)
+            if path is None:
+                return {"ok": False, "message": BAD_SUBJECT.format(cmd.get("subject"))}
             if not path.is_file():
                 return {"ok": False, "message": f"{path}: no saved calibration for this subject"}
             reply = self.pipe.command({"type": "command", "name": name, "calibration": load_calibration(path)})

@@ -4,7 +4,10 @@ at a bounded rate and the operator's commands in.
 The page must never slow the pipeline. The pipeline's side is a :class:`StateSource` whose
 ``snapshot()`` returns a copy of the current state (cheap, under the pipeline's own lock); the
 server takes one snapshot per tick, encodes it once, and hands it to every page through a
-one-frame slot: a page that is slow or stalled finds its slot overwritten and only loses frames.
+one-frame slot. A page acknowledges each state once it has drawn it (``{"type": "ack"}``), and
+gets the next only then: a page that is slow or stalled finds its slot overwritten and only loses
+frames, and no backlog builds up in the socket or the browser (replies to commands are not held
+behind one).
 
 State schema (server to page, ``{"type": "state", ...}``) and commands (page to server,
 ``{"type": "command", "name": ..., ...}``) are documented in ``spec/dashboard.md``.
@@ -26,6 +29,8 @@ from hapsuit.robot import assets_dir as robot_assets_dir
 log = logging.getLogger(__name__)
 
 REPO_ROOT = Path(__file__).resolve().parents[3]  # the source tree: web/ lives beside python/
+#: What a page sends once it has drawn a state (exactly this text).
+ACK = '{"type":"ack"}'
 COMMANDS = ("engage", "disengage", "estop", "release_estop", "calibrate_start", "calibrate_retry",
             "recalibrate_n", "save_calibration", "load_calibration", "record_start", "record_stop")
 
@@ -47,6 +52,8 @@ class _Page:
         self.ws = ws
         self.frame: str | None = None
         self.ready = asyncio.Event()
+        self.acked = asyncio.Event()
+        self.acked.set()
         self.dropped = 0
 
     def offer(self, frame: str) -> None:
@@ -57,10 +64,12 @@ class _Page:
 
     async def drain(self) -> None:
         while not self.ws.closed:
+            await self.acked.wait()
             await self.ready.wait()
             self.ready.clear()
             frame, self.frame = self.frame, None
             if frame is not None:
+                self.acked.clear()
                 await self.ws.send_str(frame)
 
 
@@ -112,7 +121,11 @@ class Dashboard:
         sender = asyncio.ensure_future(page.drain())
         try:
             async for msg in ws:
-                if msg.type == WSMsgType.TEXT:
+                if msg.type != WSMsgType.TEXT:
+                    continue
+                if msg.data == ACK:
+                    page.acked.set()
+                else:
                     await ws.send_str(json.dumps(self._command(msg.data)))
         finally:
             self.pages.discard(page)
