@@ -86,7 +86,8 @@ def run(args) -> int:
     if args.dashboard:
         from hapsuit.dashboard import Dashboard
         from hapsuit.dashboard.live_source import LiveSource
-        source = LiveSource(pipe, record_dir=Path(args.record) if args.record else None)
+        source = LiveSource(pipe, record_dir=Path(args.record) if args.record else None,
+                            calibration_dir=Path(args.calibration_dir))
         source.recording_path = recording
         dash = Dashboard(source, host=args.dashboard_host, port=args.dashboard_port).start_in_thread()
         console.print(f"dashboard: {dash.dashboard.url}")
@@ -129,4 +130,6 @@ def register(subparsers) -> None:
     p.add_argument("--dashboard-port", type=int, default=8080, help="dashboard port (0: any free one)")
     p.add_argument("--dashboard-host", default="127.0.0.1",
                    help="address the dashboard listens on (default loopback only)")
+    p.add_argument("--calibration-dir", default="calibrations",
+                   help="where the dashboard saves and loads subjects' calibrations (default calibrations/)")
     p.set_defaults(func=run)

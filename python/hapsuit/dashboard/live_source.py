@@ -142,7 +142,10 @@ class LiveSource:
                 return {"ok": False, "message": BAD_SUBJECT.format(cmd.get("subject"))}
             if not path.is_file():
                 return {"ok": False, "message": f"{path}: no saved calibration for this subject"}
-            reply = self.pipe.command({"type": "command", "name": name, "calibration": load_calibration(path)})
+            try:
+                reply = self.pipe.command({"type": "command", "name": name, "calibration": load_calibration(path)})
+            except ValueError as e:  # a file that is not a calibration: say what is wrong with it
+                return {"ok": False, "message": f"{path}: {e}"}
             return {"ok": reply["ok"], "message": f"{path}: {reply['message']}"}
         reply = self.pipe.command(cmd)
         return {"ok": reply["ok"], "message": reply["message"]}

@@ -99,7 +99,7 @@ class Dashboard:
         app.router.add_get("/config.json", self._config)
         app.router.add_get("/ws", self._socket)
         app.router.add_static("/src", self.web_dir / "src")
-        app.router.add_get("/style.css", lambda r: web.FileResponse(self.web_dir / "style.css"))
+        app.router.add_get("/style.css", self._style)
         app.router.add_static("/vendor/three", self.web_dir / "node_modules" / "three")
         app.router.add_static("/vendor/urdf-loader", self.web_dir / "node_modules" / "urdf-loader")
         app.router.add_static("/assets", self.assets_dir)
@@ -107,6 +107,9 @@ class Dashboard:
 
     async def _index(self, _request: web.Request) -> web.FileResponse:
         return web.FileResponse(self.web_dir / "index.html")
+
+    async def _style(self, _request: web.Request) -> web.FileResponse:
+        return web.FileResponse(self.web_dir / "style.css")
 
     async def _config(self, _request: web.Request) -> web.Response:
         meshes = sorted(p.stem for p in (self.assets_dir / "robots" / "baxter" / "meshes").glob("*.STL"))
