@@ -8,7 +8,7 @@ export function renderBoards(tbody, boards) {
     tr.dataset.board = b.id;
     tr.className = b.connected ? 'ok' : 'bad';
     const cells = [b.id, b.kind, b.connected ? 'connected' : 'lost', fmt(b.rate_hz), fmt(b.loss_pct),
-      b.rejected ?? 0, fmt(b.battery_v, 2), fmt(b.clock_offset_ms, 2), fmt(b.last_seen_ms, 0)];
+      b.rejected ?? 0, fmt(b.battery_v, 2), fmt(b.clock_bound_ms, 2), fmt(b.clock_drift_ppm, 0), fmt(b.last_seen_ms, 0)];
     for (const c of cells) { const td = document.createElement('td'); td.textContent = c; tr.appendChild(td); }
     tbody.appendChild(tr);
   }

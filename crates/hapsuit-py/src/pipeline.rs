@@ -256,6 +256,9 @@ impl PyLivePipeline {
             e.set_item("battery_v", s.battery_v)?;
             e.set_item("last_seen_s", s.last_seen_us.map(|t| t as f64 * 1e-6))?;
             e.set_item("clock_synced", b.clock.map().is_some())?;
+            // The clock map: its error bound from the shortest round trip, and the board's drift.
+            e.set_item("clock_bound_us", b.clock.map().map(|m| m.asymmetry_bound_us))?;
+            e.set_item("clock_drift_ppm", b.clock.map().map(|m| (m.rate - 1.0) * 1e6))?;
             boards.append(e)?;
         }
         d.set_item("boards", boards)?;

@@ -53,14 +53,16 @@ class LiveSource:
             b = heard.get(board_id)
             if b is None:
                 out.append({"id": name, "kind": kind, "connected": False, "rate_hz": None, "loss_pct": None,
-                            "rejected": 0, "battery_v": None, "clock_offset_ms": None, "last_seen_ms": None})
+                            "rejected": 0, "battery_v": None, "clock_bound_ms": None, "clock_drift_ppm": None,
+                            "last_seen_ms": None})
                 continue
             total = b["accepted"] + b["lost"]
             seen = b.get("last_seen_s")
             out.append({"id": name, "kind": kind, "connected": b["state"] == "connected",
                         "rate_hz": b["rate_hz"], "loss_pct": 100.0 * b["lost"] / total if total else 0.0,
                         "rejected": b["rejected"], "battery_v": b.get("battery_v"),
-                        "clock_offset_ms": None,
+                        "clock_bound_ms": b["clock_bound_us"] * 1e-3 if b["clock_bound_us"] is not None else None,
+                        "clock_drift_ppm": b["clock_drift_ppm"],
                         "last_seen_ms": (s["t_s"] - seen) * 1e3 if seen is not None else None})
         return out
 

@@ -4,8 +4,7 @@
 //! message is shown as is. What the operator sees — phase, countdown, progress, residuals,
 //! refusal — is in [`CalibrationView`].
 
-use hapsuit_core::arm::calibration::window_mean;
-use hapsuit_core::arm::calibration::CalibrationError;
+use hapsuit_core::arm::calibration::{window_mean, CalibrationError};
 use hapsuit_core::arm::{Calibration, CalibrationParams, Pose, PoseWindows, Segment};
 use nalgebra::UnitQuaternion;
 
@@ -65,10 +64,11 @@ pub struct LiveCalibration {
     redo: Option<Redo>,
 }
 
-/// A capture that is not the full protocol: one pose again, or the quick N-pose re-calibration.
+/// A capture that is not the full protocol: the refused pose again, or the quick N-pose
+/// re-calibration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Redo {
-    Pose(usize),
+    Pose,
     QuickN,
 }
 
@@ -192,7 +192,7 @@ impl LiveCalibration {
             Err(CalibrationError::PoseMisfit { pose, .. }) => {
                 let index = Pose::ALL.iter().position(|p| *p == pose).expect("a pose of the protocol");
                 self.window.iter_mut().for_each(Vec::clear);
-                self.redo = Some(Redo::Pose(index));
+                self.redo = Some(Redo::Pose);
                 self.phase = Phase::Capture { index, still_since_us: None, moved: false };
                 Ok(pose)
             }
