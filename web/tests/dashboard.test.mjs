@@ -116,7 +116,8 @@ test('the wizard shows each sensor\'s magnetometer calibration, then the N-, T- 
   const reply = await command('#cal-retry');
   assert.equal(reply.ok, true, reply.message);
   assert.match(reply.message, new RegExp(`redo the ${m[2]}-pose`));
-  await page.waitForFunction((p) => window.hapsuit.state.calibration.stage === p, m[2].toLowerCase(), { timeout: 5000 });
+  await page.waitForFunction((p) => document.getElementById('cal-stage').dataset.stage === p, m[2].toLowerCase(), { timeout: 5000 });
+  assert.match(await page.textContent('#cal-stage'), new RegExp(`^${m[2]}-pose — .* s: hold the ${m[2]}-pose still`));
   await page.screenshot({ path: path.join(artefacts, 'dashboard-retry.png') });
 });
 
