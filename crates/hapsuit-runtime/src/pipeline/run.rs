@@ -108,7 +108,46 @@ pub fn apply(p: &mut Pipeline, cmd: Command, now_us: i64) -> Result<String, Stri
         Command::LoadCalibration(c) => {
             let n = c.mountings.len();
             p.calibration.load(c);
-            Ok(format!("calibration loaded ({n} sensors)"))
+            Ok(format!("calibration loaded ({n} of 7 sensors)"))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::calibrate::Phase;
+    use crate::pipeline::sim_backend::SimBackend;
+    use crate::pipeline::PipelineParams;
+    use hapsuit_core::arm::{ArmModel, Segment, Side};
+    use hapsuit_proto::SuitKey;
+    use hapsuit_sim::robot_world::{SimBaxter, SimBaxterParams};
+    use nalgebra::UnitQuaternion;
+
+    fn pipeline() -> Pipeline {
+        let urdf = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/baxter/baxter.urdf")).unwrap();
+        let arm = |side| ArmModel { side, upperarm_length_m: 0.3, forearm_length_m: 0.25, hand_length_m: 0.18, shoulder_width_m: 0.38 };
+        let sim = SimBaxter::new(&urdf, SimBaxterParams::default()).unwrap();
+        Pipeline::new(PipelineParams::new([arm(Side::Left), arm(Side::Right)], -0.25), SuitKey::from_bytes([1; 32]), 7, &urdf, Box::new(SimBackend::new(sim))).unwrap()
+    }
+
+    #[test]
+    fn commands_act_on_the_pipeline_or_say_why_not() {
+        let mut p = pipeline();
+        assert!(apply(&mut p, Command::EmergencyStop(true), 0).is_ok());
+        assert!(p.estop());
+        assert!(apply(&mut p, Command::EmergencyStop(false), 0).is_ok());
+        assert!(!p.estop());
+        assert!(apply(&mut p, Command::RetryPose, 0).unwrap_err().starts_with("no refused calibration"));
+        assert!(apply(&mut p, Command::QuickN, 0).unwrap_err().contains("needs a calibration"));
+        let saved = Calibration { heading_rad: 0.4, mountings: vec![(Segment::Torso, UnitQuaternion::identity())], residuals: vec![] };
+        assert_eq!(apply(&mut p, Command::LoadCalibration(saved.clone()), 0), Ok("calibration loaded (1 of 7 sensors)".into()));
+        assert_eq!(p.calibration.result, Some(saved));
+        assert_eq!(p.calibration.phase, Phase::Done);
+        assert!(apply(&mut p, Command::QuickN, 5).is_ok());
+        assert_eq!(p.calibration.phase, Phase::WarmUp { until_us: 5 });
+        assert_eq!(apply(&mut p, Command::QuickN, 6).unwrap_err(), "a calibration is under way");
+        assert!(apply(&mut p, Command::CalibrateStart, 10).is_ok());
+        assert!(matches!(p.calibration.phase, Phase::WarmUp { until_us } if until_us > 10));
     }
 }
