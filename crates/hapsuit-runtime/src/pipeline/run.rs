@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use hapsuit_core::arm::Calibration;
+use hapsuit_core::arm::{Calibration, Segment};
 use hapsuit_proto::MAX_PACKET_LEN;
 
 use super::live::{Pipeline, PipelineError};
@@ -108,7 +108,7 @@ pub fn apply(p: &mut Pipeline, cmd: Command, now_us: i64) -> Result<String, Stri
         Command::LoadCalibration(c) => {
             let n = c.mountings.len();
             p.calibration.load(c);
-            Ok(format!("calibration loaded ({n} of 7 sensors)"))
+            Ok(format!("calibration loaded ({n} of {} sensors)", Segment::ALL.len()))
         }
     }
 }
@@ -119,7 +119,7 @@ mod tests {
     use crate::pipeline::calibrate::Phase;
     use crate::pipeline::sim_backend::SimBackend;
     use crate::pipeline::PipelineParams;
-    use hapsuit_core::arm::{ArmModel, Segment, Side};
+    use hapsuit_core::arm::{ArmModel, Side};
     use hapsuit_proto::SuitKey;
     use hapsuit_sim::robot_world::{SimBaxter, SimBaxterParams};
     use nalgebra::UnitQuaternion;
