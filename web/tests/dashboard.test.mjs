@@ -59,12 +59,14 @@ async function command(selector) {
 test('every board of the suit is listed as connected', async () => {
   await page.waitForFunction(() => {
     const rows = [...document.querySelectorAll('#boards tbody tr')];
-    return rows.length === 9 && rows.every((tr) => tr.cells[2].textContent === 'connected');
+    // Connected, and the IMU boards' packet rates past their first second.
+    return rows.length === 9 && rows.every((tr) => tr.cells[2].textContent === 'connected')
+      && rows.slice(0, 7).every((tr) => Number(tr.cells[3].textContent) > 50);
   }, null, { timeout: 20000 });
   const rows = await page.$$eval('#boards tbody tr', (trs) => trs.map((tr) => [tr.dataset.board, tr.cells[1].textContent, Number(tr.cells[3].textContent)]));
   assert.deepEqual(rows.map((r) => r[0]), BOARDS);
   assert.deepEqual(rows.map((r) => r[1]), [...Array(7).fill('imu'), 'haptic', 'haptic']);
-  for (const [id, , rate] of rows.slice(0, 7)) assert.ok(rate > 20, `${id}: ${rate} packets/s`);
+  for (const [id, , rate] of rows.slice(0, 7)) assert.ok(rate > 50 && rate < 200, `${id}: ${rate} packets/s`);
   await page.screenshot({ path: path.join(artefacts, 'dashboard-boards.png') });
 });
 
@@ -191,6 +193,24 @@ test('the drawn skeleton, sensors and robot are the state the server sent, withi
     await page.waitForTimeout(400);
   }
   assert.ok(moved.human > 1e-3, `the operator's skeleton moved ${moved.human} m over the instants`);
+  // The canvas shows it: the robot's red, the skeleton's light joints and the sensors' orange.
+  const pixels = await page.evaluate(() => {
+    const src = window.hapsuit.scene.renderer.domElement;
+    const c = document.createElement('canvas');
+    c.width = src.width; c.height = src.height;
+    const g = c.getContext('2d');
+    g.drawImage(src, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    const n = { robot: 0, joints: 0, sensors: 0 };
+    for (let i = 0; i < d.length; i += 4) {
+      const [r, gr, b] = [d[i], d[i + 1], d[i + 2]];
+      if (r > 100 && gr < 60 && b < 60) n.robot++;
+      else if (r > 170 && gr > 170 && b > 170) n.joints++;
+      else if (r > 170 && gr > 90 && gr < 190 && b < 80) n.sensors++;
+    }
+    return n;
+  });
+  assert.ok(pixels.robot > 5000 && pixels.joints > 20 && pixels.sensors > 20, `pixels drawn: ${JSON.stringify(pixels)}`);
   await page.screenshot({ path: path.join(artefacts, 'dashboard.png') });
 });
 
