@@ -2,7 +2,7 @@
 // and the operator's commands back. Tests read `window.hapsuit` (the last state, the scene).
 import { SceneView } from './scene.js';
 import { PinchPlot } from './plots.js';
-import { renderBoards, renderCalibration, renderRecording, renderTeleop } from './panels.js';
+import { renderBoards, renderCalibration, renderRecording, renderTeleop, renderWarnings } from './panels.js';
 
 const view = new SceneView(document.getElementById('scene'));
 const plots = { left: new PinchPlot(document.getElementById('plot-left'), 'left'),
@@ -23,8 +23,11 @@ function connect() {
   socket.onclose = () => { status.textContent = 'disconnected, retrying'; status.className = 'bad'; setTimeout(connect, 1000); };
   socket.onmessage = (ev) => {
     const msg = JSON.parse(ev.data);
-    if (msg.type === 'state') onState(msg);
-    else if (msg.type === 'reply') app.replies.push(msg);
+    if (msg.type === 'state') {
+      onState(msg);
+      socket.send('{"type":"ack"}'); // drawn: the server sends the next state (spec/dashboard.md)
+    }
+    else if (msg.type === 'reply') onReply(msg);
   };
 }
 
@@ -32,16 +35,25 @@ function onState(s) {
   app.state = s;
   app.frames += 1;
   view.update(s);
-  document.getElementById('clock').textContent = `t = ${(s.t_us / 1e6).toFixed(2)} s`;
+  // The pipeline clock counts from the Unix epoch (scaled when the simulation runs faster).
+  document.getElementById('clock').textContent = `pipeline ${new Date(s.t_us / 1000).toISOString().slice(11, 22)} UTC`;
   renderBoards(document.querySelector('#boards tbody'), s.boards || []);
   renderCalibration(s.calibration || {});
   renderTeleop(s.teleop || {});
   renderRecording(s.recording || {});
-  document.getElementById('warnings').textContent = (s.warnings || []).join(' · ');
+  renderWarnings(document.getElementById('warnings'), s.warnings || []);
   for (const side of ['left', 'right']) {
     const h = (s.haptics || {})[side];
     if (h) { plots[side].push(s.t_us / 1e6, h.x_f_m, h.x_g_m, h.force_n); plots[side].draw(); }
   }
+}
+
+// The server's answer to a command: shown until the next one.
+function onReply(r) {
+  app.replies.push(r);
+  const el = document.getElementById('reply');
+  el.textContent = `${r.name}: ${r.message}`;
+  el.className = r.ok ? 'ok' : 'bad';
 }
 
 async function start() {
