@@ -9,6 +9,7 @@ import os
 import signal
 import socket
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -73,6 +74,18 @@ class Ros:
             [ROS_PY, "-m", "hapsuit_ros.sim_baxter", "--limits", json.dumps(joint_limits()), *args], env=self.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         line = proc.stdout.readline()
         assert line.startswith("sim_baxter: up"), f"the simulated Baxter did not start: {line}"
+        self.procs.append(proc)
+        return proc
+
+    def start_world_sim(self, scene: Path, *args: str) -> subprocess.Popen:
+        """The simulated Baxter node on the core's simulated world with the scene's objects: the
+        project's interpreter (its Rust extension) with Debian's ROS packages on the path."""
+        env = {**self.env, "PYTHONPATH": f"{self.env['PYTHONPATH']}:/usr/lib/python3/dist-packages"}
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "hapsuit_ros.sim_baxter", "--limits", json.dumps(joint_limits()),
+             "--world", str(scene), *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        line = proc.stdout.readline()
+        assert line.startswith("sim_baxter: up"), f"the simulated Baxter did not start: {line}{proc.stdout.read()}"
         self.procs.append(proc)
         return proc
 

@@ -20,6 +20,7 @@ mod teleop;
 // --- live system ---
 mod proto;
 mod pipeline;
+mod py_backend;
 mod runtime;
 mod sim_suit;
 

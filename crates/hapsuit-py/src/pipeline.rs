@@ -1,11 +1,13 @@
-//! `hapsuit._core.LivePipeline`: the live pipeline (hapsuit-runtime) with the simulated Baxter,
-//! on its own thread on a UDP port, for `hapsuit run --robot sim`. `snapshot()` is the state the
+//! `hapsuit._core.LivePipeline`: the live pipeline (hapsuit-runtime) with the simulated Baxter or
+//! a Python robot back end (`robot=`, through [`PyBackend`]), on its own thread on a UDP port, for
+//! `hapsuit run`. `snapshot()` is the state the
 //! dashboard and the end-of-run summary read; `command()` takes the operator's commands.
 
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
+use std::time::Duration;
 
 use hapsuit_core::arm::{ArmModel, Side};
 use hapsuit_proto::SuitKey;
@@ -24,6 +26,19 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::errors::value_error;
+use crate::py_backend::PyBackend;
+
+/// The pipeline's lock, taken without holding the GIL while waiting: the pipeline thread's tick
+/// holds the lock and may need the GIL for a Python back end.
+fn lock<'a>(py: Python<'_>, pipeline: &'a Mutex<Pipeline>) -> MutexGuard<'a, Pipeline> {
+    loop {
+        match pipeline.try_lock() {
+            Ok(g) => return g,
+            Err(std::sync::TryLockError::Poisoned(e)) => return e.into_inner(),
+            Err(std::sync::TryLockError::WouldBlock) => py.detach(|| std::thread::sleep(Duration::from_micros(200))),
+        }
+    }
+}
 
 struct Placement {
     name: String,
@@ -35,13 +50,15 @@ struct Placement {
 pub struct PyLivePipeline {
     pipeline: Arc<Mutex<Pipeline>>,
     clock: Clock,
-    udp: Option<UdpEndpoint>,
+    // Behind mutexes so that every method takes `&self`: a snapshot waiting for the pipeline's
+    // lock (without the GIL) must not keep `start`/`stop` from another thread out.
+    udp: Mutex<Option<UdpEndpoint>>,
     port: u16,
     stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<Result<(), RunError>>>,
+    thread: Mutex<Option<JoinHandle<Result<(), RunError>>>>,
     placements: Vec<Placement>,
     urdf_text: String,
-    recording: Option<std::path::PathBuf>,
+    recording: Mutex<Option<std::path::PathBuf>>,
 }
 
 fn arm(side: Side, lengths: [f64; 4]) -> ArmModel {
@@ -52,9 +69,11 @@ fn arm(side: Side, lengths: [f64; 4]) -> ArmModel {
 impl PyLivePipeline {
     /// `key`: the suit's 32 bytes. `clock_scale`: None for real time. `objects`: (name, x, y,
     /// target (x, y) or None) on the table [m, base frame]. `lengths_m`: the operator's upper arm,
-    /// forearm, hand, shoulder width.
+    /// forearm, hand, shoulder width. `robot`: `"sim"` (the default, the simulated Baxter, whose
+    /// table holds `objects`) or a Python back end (`hapsuit.robots.base.RobotBackend`, e.g.
+    /// `BaxterBackend`; then `objects` must be empty: a real robot's table is not modelled).
     #[new]
-    #[pyo3(signature = (urdf_text, key, port = 0, clock_scale = None, objects = vec![], lengths_m = [0.30, 0.25, 0.18, 0.38], method = "hapsuit", host = "0.0.0.0", warm_up_s = None))]
+    #[pyo3(signature = (urdf_text, key, port = 0, clock_scale = None, objects = vec![], lengths_m = [0.30, 0.25, 0.18, 0.38], method = "hapsuit", host = "0.0.0.0", warm_up_s = None, robot = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         urdf_text: &str,
@@ -66,6 +85,7 @@ impl PyLivePipeline {
         method: &str,
         host: &str,
         warm_up_s: Option<f64>,
+        robot: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let key: [u8; 32] = key.try_into().map_err(|_| PyValueError::new_err(format!("the suit key must be 32 bytes, got {}", key.len())))?;
         let clock = match clock_scale {
@@ -80,29 +100,55 @@ impl PyLivePipeline {
             }
             params.calibration.warm_up_s = w;
         }
-        let mut sim = SimBaxter::new(urdf_text, SimBaxterParams::default()).map_err(value_error)?;
+        let python_robot = match robot {
+            Some(r) if r.extract::<String>().ok().as_deref() != Some("sim") => {
+                if r.is_instance_of::<pyo3::types::PyString>() {
+                    return Err(PyValueError::new_err(format!("robot must be \"sim\" or a robot back end object, got {r}")));
+                }
+                if !objects.is_empty() {
+                    return Err(PyValueError::new_err("objects are for the simulated robot's table (robot=\"sim\"); a Python back end takes none"));
+                }
+                Some(PyBackend::new(&r)?)
+            }
+            _ => None,
+        };
         let mut placements = Vec::new();
-        for (name, x, y, target) in objects {
-            let o = SimObject::preset(&name, x, y, sim.params.table_z_m)
-                .ok_or_else(|| PyValueError::new_err(format!("unknown object {name:?}: tennis_ball, small_plastic_bottle or glass")))?;
-            placements.push(Placement { name, start_m: o.pose_base.translation.vector.into(), target_xy_m: target });
-            sim.objects.push(o);
-        }
+        let backend: Box<dyn hapsuit_runtime::backend::RobotBackend> = match python_robot {
+            Some(b) => Box::new(b),
+            None => {
+                let mut sim = SimBaxter::new(urdf_text, SimBaxterParams::default()).map_err(value_error)?;
+                for (name, x, y, target) in objects {
+                    let o = SimObject::preset(&name, x, y, sim.params.table_z_m)
+                        .ok_or_else(|| PyValueError::new_err(format!("unknown object {name:?}: tennis_ball, small_plastic_bottle or glass")))?;
+                    placements.push(Placement { name, start_m: o.pose_base.translation.vector.into(), target_xy_m: target });
+                    sim.objects.push(o);
+                }
+                Box::new(SimBackend::new(sim))
+            }
+        };
         let addr: SocketAddr = format!("{host}:{port}").parse().map_err(|e| PyValueError::new_err(format!("address {host}:{port}: {e}")))?;
         let udp = UdpEndpoint::bind(addr, clock.clone()).map_err(|e| PyRuntimeError::new_err(format!("cannot listen on UDP {addr}: {e}")))?;
         let port = udp.local_addr().map_err(value_error)?.port();
         let seed = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(1, |d| d.subsec_nanos() ^ d.as_secs() as u32);
-        let pipeline = Pipeline::new(params, SuitKey::from_bytes(key), seed, urdf_text, Box::new(SimBackend::new(sim))).map_err(value_error)?;
+        let pipeline = Pipeline::new(params, SuitKey::from_bytes(key), seed, urdf_text, backend).map_err(value_error)?;
+        for (k, side) in Side::BOTH.into_iter().enumerate() {
+            if let Ok(names) = pipeline.backend.joint_names(side) {
+                let model = pipeline.teleop.arms[k].model.joint_names();
+                if names != model {
+                    return Err(PyValueError::new_err(format!("robot: the back end's {} joints are {names:?}, the URDF's arm has {model:?}", side.name())));
+                }
+            }
+        }
         Ok(Self {
             pipeline: Arc::new(Mutex::new(pipeline)),
             clock,
-            udp: Some(udp),
+            udp: Mutex::new(Some(udp)),
             port,
             stop: Arc::new(AtomicBool::new(false)),
-            thread: None,
+            thread: Mutex::new(None),
             placements,
             urdf_text: urdf_text.to_string(),
-            recording: None,
+            recording: Mutex::new(None),
         })
     }
 
@@ -110,6 +156,13 @@ impl PyLivePipeline {
     #[getter]
     fn port(&self) -> u16 {
         self.port
+    }
+
+    /// The operator's upper arm, forearm, hand and shoulder width it uses [m] (`lengths_m`).
+    #[getter]
+    fn lengths_m(&self, py: Python<'_>) -> [f64; 4] {
+        let a = lock(py, &self.pipeline).params.human[0];
+        [a.upperarm_length_m, a.forearm_length_m, a.hand_length_m, a.shoulder_width_m]
     }
 
     /// The pipeline clock now [s].
@@ -121,43 +174,44 @@ impl PyLivePipeline {
     /// Starts the loop on its thread (and the calibration); it runs `duration_s` of pipeline time
     /// or until `stop()`.
     #[pyo3(signature = (duration_s = None))]
-    fn start(&mut self, duration_s: Option<f64>) -> PyResult<()> {
-        let udp = self.udp.take().ok_or_else(|| PyRuntimeError::new_err("the pipeline was already started"))?;
+    fn start(&self, py: Python<'_>, duration_s: Option<f64>) -> PyResult<()> {
+        let udp = self.udp.lock().unwrap().take().ok_or_else(|| PyRuntimeError::new_err("the pipeline was already started"))?;
         let now = self.clock.now_us();
-        self.pipeline.lock().unwrap().calibration.start(now);
+        lock(py, &self.pipeline).calibration.start(now);
         let end = duration_s.map(|d| now + (d * 1e6) as i64);
-        self.thread = Some(spawn(self.pipeline.clone(), udp, self.clock.clone(), end, self.stop.clone()));
+        *self.thread.lock().unwrap() = Some(spawn(self.pipeline.clone(), udp, self.clock.clone(), end, self.stop.clone()));
         Ok(())
     }
 
     /// Records the run into `path` (`NAME.mcap`; `NAME.mcap.part` while it is written).
-    fn record(&mut self, path: std::path::PathBuf) -> PyResult<()> {
+    fn record(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
         let rec = Recorder::create(&path, RecorderOptions::default()).map_err(value_error)?;
         let now = self.clock.now_us();
-        self.pipeline.lock().unwrap().record_to(rec, now, &self.urdf_text).map_err(value_error)?;
+        lock(py, &self.pipeline).record_to(rec, now, &self.urdf_text).map_err(value_error)?;
         Ok(())
     }
 
     /// The finished recording's path, after `stop()`.
     #[getter]
     fn recording(&self) -> Option<std::path::PathBuf> {
-        self.recording.clone()
+        self.recording.lock().unwrap().clone()
     }
 
     /// Whether the loop is still running.
     fn running(&self) -> bool {
-        self.thread.as_ref().is_some_and(|t| !t.is_finished())
+        self.thread.lock().unwrap().as_ref().is_some_and(|t| !t.is_finished())
     }
 
     /// Stops the loop and waits for it; raises what ended it early, if anything did.
-    fn stop(&mut self, py: Python<'_>) -> PyResult<()> {
+    fn stop(&self, py: Python<'_>) -> PyResult<()> {
         self.stop.store(true, Ordering::Relaxed);
-        if let Some(t) = self.thread.take() {
+        let thread = self.thread.lock().unwrap().take();
+        if let Some(t) = thread {
             let r = py.detach(|| t.join());
             r.map_err(|_| PyRuntimeError::new_err("the pipeline thread panicked"))?.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         }
-        if let Some(path) = self.pipeline.lock().unwrap().finish_recording().map_err(value_error)? {
-            self.recording = Some(path);
+        if let Some(path) = lock(py, &self.pipeline).finish_recording().map_err(value_error)? {
+            *self.recording.lock().unwrap() = Some(path);
         }
         Ok(())
     }
@@ -170,7 +224,7 @@ impl PyLivePipeline {
         out.set_item("type", "reply")?;
         let name: Option<String> = cmd.get_item("name")?.map(|v| v.extract()).transpose()?;
         out.set_item("name", name.clone())?;
-        let mut p = self.pipeline.lock().unwrap();
+        let mut p = lock(py, &self.pipeline);
         let (ok, message) = match name.as_deref() {
             Some("estop") => (true, { p.emergency_stop(true); "emergency stop: both arms hold".to_string() }),
             Some("release_estop") => (true, { p.emergency_stop(false); "released: engage with the clutch".to_string() }),
@@ -187,7 +241,7 @@ impl PyLivePipeline {
     /// The whole state as plain Python values (see `hapsuit/commands/run.py` for its use).
     fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let now = self.clock.now_us();
-        let mut p = self.pipeline.lock().unwrap();
+        let mut p = lock(py, &self.pipeline);
         let d = PyDict::new(py);
         d.set_item("t_s", now as f64 * 1e-6)?;
         d.set_item("ticks", p.view.ticks)?;
@@ -249,6 +303,7 @@ impl PyLivePipeline {
             e.set_item("wrist_torso_m", p.view.wrist_torso_m[k])?;
             e.set_item("q_human_rad", p.view.q_human_rad[k].map(|q| q.to_vec()))?;
             e.set_item("target_base_m", p.view.target_base_m[k])?;
+            e.set_item("target_base_wxyz", a.target_base.map(|t| hapsuit_core::frames::quat_to_wxyz(&t.rotation)))?;
             e.set_item("q_cmd_rad", a.q_cmd_rad.clone())?;
             if let Some(r) = state.arm(side) {
                 e.set_item("q_rad", r.q_rad.clone())?;

@@ -1,10 +1,14 @@
-"""``hapsuit run --robot sim``: the live pipeline (Rust, ``hapsuit._core.LivePipeline``) on a UDP
-port, teleoperating the simulated Baxter from the suit's boards (or ``hapsuit sim-suit``), with a
-progress display and an end-of-run summary."""
+"""``hapsuit run``: the live pipeline (Rust, ``hapsuit._core.LivePipeline``) on a UDP port,
+teleoperating the simulated Baxter (``--robot sim``) or the real one over ROS 1 (``--robot baxter``,
+``hapsuit.robots.baxter.BaxterBackend``) from the suit's boards (or ``hapsuit sim-suit``), with a
+progress display and an end-of-run summary; ``--ros-bridge`` also puts the suit's state on ROS
+topics (``hapsuit.ros.live``)."""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import sys
 import time
 from pathlib import Path
 
@@ -14,6 +18,7 @@ from rich.table import Table
 
 from hapsuit import _core, pairing
 from hapsuit.commands.teleop import _objects
+from hapsuit.ros import topics
 from hapsuit.robot import baxter_urdf_path, read_urdf
 
 
@@ -25,14 +30,38 @@ def _key(args) -> bytes:
     raise ValueError("give the suit's key: --key FILE or --suit NAME (`hapsuit pair --suit NAME` makes one)")
 
 
-def build_pipeline(args) -> "_core.LivePipeline":
-    targets = {name: (x, y) for name, x, y in _objects(args.targets)}
-    objects = [(name, x, y, targets.get(name)) for name, x, y in _objects(args.objects)]
+DEFAULT_OBJECTS = "tennis_ball@0.75,0.25;small_plastic_bottle@0.75,0.0;glass@0.75,-0.25"
+
+
+def build_pipeline(args, robot=None) -> "_core.LivePipeline":
+    """The pipeline for ``args``; ``robot``: a Python back end (None: the simulated Baxter)."""
+    if robot is not None:
+        return _core.LivePipeline(read_urdf(baxter_urdf_path()), _key(args), port=args.port,
+                                  clock_scale=args.clock_scale, method=args.method, host=args.host, robot=robot)
+    targets = {name: (x, y) for name, x, y in _objects(args.targets or "")}
+    objects = [(name, x, y, targets.get(name)) for name, x, y in _objects(args.objects or DEFAULT_OBJECTS)]
     unknown = set(targets) - {o[0] for o in objects}
     if unknown:
         raise ValueError(f"--targets names objects not on the table: {', '.join(sorted(unknown))}")
     return _core.LivePipeline(read_urdf(baxter_urdf_path()), _key(args), port=args.port, clock_scale=args.clock_scale,
                               objects=objects, method=args.method, host=args.host)
+
+
+def _arms(text: str) -> list[str]:
+    arms = [a.strip() for a in text.split(",") if a.strip()]
+    bad = [a for a in arms if a not in ("left", "right")]
+    if bad or not arms or len(set(arms)) != len(arms):
+        raise ValueError(f"--arms must be left, right or left,right; got {text!r}")
+    return arms
+
+
+def baxter_backend(args):
+    """The real Baxter (over ROS 1) with the command's settings; BaxterError if it cannot be used."""
+    from hapsuit.robots.baxter import BaxterBackend
+
+    return BaxterBackend(master_uri=args.master_uri, ros_ip=args.ros_ip, sides=_arms(args.arms),
+                         rate_hz=args.rate_hz, speed_ratio=args.speed_ratio,
+                         gripper_stroke_m=args.gripper_stroke_m)
 
 
 def _status(s: dict) -> str:
@@ -74,7 +103,35 @@ def summary(s: dict, console: Console) -> None:
 
 def run(args) -> int:
     console = Console()
-    pipe = build_pipeline(args)
+    if args.robot == "sim":
+        return _run(args, console, None)
+    if args.objects or args.targets:
+        print("hapsuit run --robot baxter: --objects and --targets set the simulated robot's table "
+              "(--robot sim)", file=sys.stderr)
+        return 2
+    from hapsuit.robots.baxter import BaxterError
+    from hapsuit.ros.environment import RosSetupError
+
+    try:
+        robot = baxter_backend(args)
+    except (BaxterError, RosSetupError) as e:
+        print(f"hapsuit run --robot baxter: {e}", file=sys.stderr)
+        return 2
+    with robot:
+        console.print(f"Baxter ready: arms {', '.join(robot.sides())}, JointCommand at {args.rate_hz:g} Hz")
+        return _run(args, console, robot)
+
+
+def _robot_errors(robot, seen: int, console: Console) -> int:
+    """Prints the back end's errors reported since the first `seen`; returns how many there are."""
+    errors = list(getattr(robot, "errors", []))
+    for code, message in errors[seen:]:
+        console.print(f"[yellow]robot: {code}: {message}[/yellow]")
+    return len(errors)
+
+
+def _run(args, console: Console, robot) -> int:
+    pipe = build_pipeline(args, robot)
     console.print(f"listening for the suit on UDP port {pipe.port}")
     recording = None
     if args.record:
@@ -90,14 +147,22 @@ def run(args) -> int:
         source.recording_path = recording
         dash = Dashboard(source, host=args.dashboard_host, port=args.dashboard_port).start_in_thread()
         console.print(f"dashboard: {dash.dashboard.url}")
+    bridge = contextlib.nullcontext()
+    if args.ros_bridge:
+        from hapsuit.ros.live import LiveBridge
+
+        bridge = LiveBridge(pipe, master_uri=args.master_uri, ros_ip=args.ros_ip, rate_hz=args.ros_bridge_rate)
+        console.print(f"suit on ROS topics (/hapsuit/...) at up to {args.ros_bridge_rate:g} Hz")
     pipe.start(args.duration_s)
     t0 = pipe.now_s
+    seen = 0
     try:
-        with Progress(console=console, transient=True) as bar:
+        with bridge, Progress(console=console, transient=True) as bar:
             task = bar.add_task("starting", total=args.duration_s)
             while pipe.running():
                 s = pipe.snapshot()
                 bar.update(task, completed=s["t_s"] - t0, description=_status(s))
+                seen = _robot_errors(robot, seen, console)
                 time.sleep(0.2)
     except KeyboardInterrupt:
         console.print("interrupted")
@@ -113,7 +178,8 @@ def run(args) -> int:
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("run", help="run the live pipeline: suit → motion capture → robot, with haptic feedback")
-    p.add_argument("--robot", choices=["sim"], default="sim", help="robot back end (default: sim)")
+    p.add_argument("--robot", choices=["sim", "baxter"], default="sim",
+                   help="robot back end: the simulated Baxter (default) or the real one over ROS 1 (README)")
     p.add_argument("--port", type=int, default=47800, help="UDP port the boards send to (default 47800, spec/protocol.md; 0: any free port)")
     p.add_argument("--host", default="0.0.0.0", help="address to listen on (default: all)")
     p.add_argument("--key", help="the suit's key file")
@@ -121,12 +187,23 @@ def register(subparsers) -> None:
     p.add_argument("--clock-scale", type=float, help="run the pipeline clock this many times faster than real time")
     p.add_argument("--duration-s", type=float, help="stop after this long on the pipeline clock (default: until Ctrl-C)")
     p.add_argument("--method", choices=["hapsuit", "paper"], default="hapsuit", help="orientation method (default: hapsuit)")
-    p.add_argument("--objects", default="tennis_ball@0.75,0.25;small_plastic_bottle@0.75,0.0;glass@0.75,-0.25",
-                   help="objects on the table, NAME@X,Y;... [m, base frame]")
-    p.add_argument("--targets", default="", help="where each object should end up, NAME@X,Y;...")
+    p.add_argument("--objects", help=f"the simulated robot's objects on the table, NAME@X,Y;... [m, base frame] "
+                   f"(default {DEFAULT_OBJECTS})")
+    p.add_argument("--targets", help="where each object should end up, NAME@X,Y;...")
     p.add_argument("--record", metavar="DIR", help="write the run's MCAP recording into this folder")
     p.add_argument("--dashboard", action=argparse.BooleanOptionalAction, default=False, help="serve the dashboard")
     p.add_argument("--dashboard-port", type=int, default=8080, help="dashboard port (0: any free one)")
     p.add_argument("--dashboard-host", default="127.0.0.1",
                    help="address the dashboard listens on (default loopback only)")
+    ros = p.add_argument_group("ROS 1 (--robot baxter, --ros-bridge)")
+    ros.add_argument("--master-uri", help="ROS_MASTER_URI, e.g. http://011303P0017.local:11311 (default: the environment's)")
+    ros.add_argument("--ros-ip", help="ROS_IP: this machine's address on the robot's network (default: the environment's)")
+    ros.add_argument("--arms", default="left,right", help="Baxter's arms to drive: left, right or left,right (default both)")
+    ros.add_argument("--rate-hz", type=float, default=100.0, help="JointCommand rate [Hz] (default 100; Baxter needs >= 5)")
+    ros.add_argument("--speed-ratio", type=float, default=0.3, help="Baxter's joint speed ratio, 0..1 (default 0.3)")
+    ros.add_argument("--gripper-stroke-m", type=float, default=topics.GRIPPER_STROKE_M,
+                     help=f"the electric gripper's fingertip travel from 0 to 100 %% [m] (default {topics.GRIPPER_STROKE_M}; "
+                     f"the fingers' slot sets it)")
+    ros.add_argument("--ros-bridge", action="store_true", help="publish the suit's state on ROS topics (hapsuit.ros.bridge's table)")
+    ros.add_argument("--ros-bridge-rate", type=float, default=100.0, help="snapshots per second on the topics (default 100)")
     p.set_defaults(func=run)

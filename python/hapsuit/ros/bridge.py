@@ -9,7 +9,7 @@ Topics (``ns`` = ``/hapsuit`` by default) and frame ids (``prefix`` = ``hapsuit/
 
 | topic | type | frame_id | content |
 |---|---|---|---|
-| ns/imu/<sensor> | sensor_msgs/Imu | prefix+<sensor> | orientation relative to ENU (REP-103; hapsuit's NWU turned by +90° about z), angular velocity [rad/s], linear acceleration [m/s²], with covariances; orientation_covariance[0] = -1 when there is no estimate |
+| ns/imu/<sensor> | sensor_msgs/Imu | prefix+<sensor> | orientation relative to ENU (REP-103; hapsuit's NWU turned by +90° about z), angular velocity [rad/s], linear acceleration [m/s²], with covariances; a covariance's element 0 = -1 for a part not given (no orientation estimate; the live pipeline's snapshots carry orientations only) |
 | ns/mag/<sensor> | sensor_msgs/MagneticField | prefix+<sensor> | field [T] (the suit's µT × 1e-6) with covariance |
 | ns/<side>_arm/joint_states | sensor_msgs/JointState | - | the arm model's θ1..θ7 [rad] (SPEC.md), names <side>_theta1..7 |
 | ns/<side>_pinch/joint_states | sensor_msgs/JointState | - | the pinch device: position x_f [m], effort the haptic force [N] |
@@ -47,8 +47,8 @@ DEFAULT_STD = {"orientation_rad": np.deg2rad(2.0), "gyr_rad_s": np.deg2rad(0.01)
 class ImuReading:
     """One sensor's newest sample (sensor frame) and, when known, its orientation."""
 
-    gyr_rad_s: np.ndarray
-    acc_m_s2: np.ndarray
+    gyr_rad_s: np.ndarray | None
+    acc_m_s2: np.ndarray | None
     mag_ut: np.ndarray | None = None
     q_earth_sensor: np.ndarray | None = None  # [w, x, y, z], earth NWU (SPEC.md)
 
@@ -89,8 +89,8 @@ def snapshot_frame(s: SuitSnapshot) -> dict:
     for name, r in s.imus.items():
         q = None if r.q_earth_sensor is None else nwu_to_enu(
             np.asarray([_vec(r.q_earth_sensor, 4, f"{name} q_earth_sensor")]))[0].tolist()
-        imus[name] = {"gyr": _vec(r.gyr_rad_s, 3, f"{name} gyr_rad_s"),
-                      "acc": _vec(r.acc_m_s2, 3, f"{name} acc_m_s2"),
+        imus[name] = {"gyr": None if r.gyr_rad_s is None else _vec(r.gyr_rad_s, 3, f"{name} gyr_rad_s"),
+                      "acc": None if r.acc_m_s2 is None else _vec(r.acc_m_s2, 3, f"{name} acc_m_s2"),
                       "mag": None if r.mag_ut is None else _vec(r.mag_ut, 3, f"{name} mag_ut"),
                       "q_enu": q}
     return {"type": "snapshot", "t_us": int(s.t_us), "imus": imus,

@@ -66,10 +66,16 @@ class BridgeSide:
         else:
             _set_quat(m.orientation, r["q_enu"])
             m.orientation_covariance = _diag3(self.var["orientation_rad"])
-        _set_vec(m.angular_velocity, r["gyr"])
-        m.angular_velocity_covariance = _diag3(self.var["gyr_rad_s"])
-        _set_vec(m.linear_acceleration, r["acc"])
-        m.linear_acceleration_covariance = _diag3(self.var["acc_m_s2"])
+        if r["gyr"] is None:
+            m.angular_velocity_covariance[0] = -1.0  # sensor_msgs/Imu: element 0 = -1, "not given"
+        else:
+            _set_vec(m.angular_velocity, r["gyr"])
+            m.angular_velocity_covariance = _diag3(self.var["gyr_rad_s"])
+        if r["acc"] is None:
+            m.linear_acceleration_covariance[0] = -1.0
+        else:
+            _set_vec(m.linear_acceleration, r["acc"])
+            m.linear_acceleration_covariance = _diag3(self.var["acc_m_s2"])
         self._pub(f"{self.ns}/imu/{name}", Imu).publish(m)
         if r["mag"] is not None:
             f = MagneticField()

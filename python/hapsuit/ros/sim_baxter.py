@@ -17,6 +17,14 @@ no endpoint state):
 - the electric grippers: ``calibrate`` (takes 0.2 s), then ``go`` {"position": 0..100} moves the
   fingers at 200 %/s; with ``--object-pct P`` an object between the fingers stops them at P %, and
   the grip force then rises with the commanded squeeze (EndEffectorState, ``--rate`` Hz).
+With ``--world SCENE.toml`` the arms, grippers and objects are instead the core's simulated Baxter
+(``hapsuit.robots.sim.SimRobot``: servo lag, velocity limits, grippers that stop on and squeeze
+the scene's objects, which they carry and put down); the speed ratio is then not modelled. It needs
+the project's interpreter (the Rust extension and numpy) with Debian's ROS packages on its path:
+``PYTHONPATH=build/ros/py:/usr/lib/python3/dist-packages .venv/bin/python -m hapsuit_ros.sim_baxter
+--limits JSON --world assets/scenes/pick_place.toml``. The grippers' 0..100 % is
+0..``--gripper-stroke-m`` (default the simulated gripper's 0.1 m) of opening; the objects' final
+positions go to stdout as one JSON line, ``objects: [...]``, when the node stops.
 ``--estop`` starts with the e-stop button pressed (it stays stopped: no button to release here).
 ``--mismatch TYPE`` gives one message class (e.g. JointCommand) a wrong MD5 sum, as a robot with
 another SDK version would, to test that clients refuse it clearly.
@@ -125,6 +133,72 @@ class SimGripper:
         return s
 
 
+class WorldArm:
+    """One arm of the core's simulated Baxter, commanded as the robot's firmware would: position
+    targets while commands keep coming and the robot is enabled, else hold where it is."""
+
+    def __init__(self, side: str, robot, command_timeout_s: float):
+        self.side, self.robot = side, robot
+        self.names = topics.joint_names(side)
+        self.target: list[float] | None = None
+        self.t_command = -1e9
+        self.speed_ratio = 1.0  # not modelled: the simulator moves at its own limits
+        self.command_timeout_s = command_timeout_s
+        self.commands_received = 0
+        self._read()
+
+    def _read(self) -> None:
+        a = self.robot.read_state().arms[self.side]
+        self.q, self.dq = a.q_rad.tolist(), a.dq_rad_s.tolist()
+
+    def on_command(self, cmd) -> None:
+        if self.target is None:
+            self.target = list(self.q)  # the joints a partial command leaves out stay where they are
+        SimArm.on_command(self, cmd)
+
+    def step(self, dt_s: float, enabled: bool) -> None:
+        timed_out = time.monotonic() - self.t_command > self.command_timeout_s
+        if timed_out or not enabled or self.target is None:
+            self.robot.hold(self.side)
+            self.target = None
+        else:
+            self.robot.command_joints(self.side, self.target)
+
+    def after_advance(self) -> None:
+        self._read()
+
+
+class WorldGripper(SimGripper):
+    """The gripper's % interface over the simulated gripper's opening [m] and force [N]."""
+
+    def __init__(self, side: str, robot, stroke_m: float, max_force_n: float):
+        super().__init__(None)
+        self.side, self.robot = side, robot
+        self.stroke_m, self.max_force_n = stroke_m, max_force_n
+
+    def step(self, dt_s: float) -> None:
+        if self.t_calibrate is not None and time.monotonic() - self.t_calibrate > CALIBRATION_S:
+            self.calibrated, self.t_calibrate = True, None
+        self.robot.command_gripper(self.side, self.target / 100.0 * self.stroke_m)
+
+    def after_advance(self) -> None:
+        a = self.robot.read_state().arms[self.side]
+        self.position = min(max(a.gripper_opening_m / self.stroke_m * 100.0, 0.0), 100.0)
+        self.force = min(100.0, a.gripper_force_n / self.max_force_n * 100.0)
+        self.object_pct = self.position if self.force > 0.0 else None  # "moving" means not stopped on it
+
+
+def world(scene_path: str):
+    """The core's simulated Baxter with the scene's objects on its table."""
+    from hapsuit.commands.demo import scene_objects
+    from hapsuit.robots.sim import SimRobot
+
+    robot = SimRobot()
+    for name, x, y, _target in scene_objects(scene_path):
+        robot.add_object(name, x, y)
+    return robot
+
+
 def _with_wrong_md5(cls):
     return type(cls.__name__, (cls,), {"_md5sum": "0" * 32})
 
@@ -134,8 +208,14 @@ class SimBaxter:
         sides = list(topics.SIDES)
         limits = json.loads(args.limits)
         self.lock = threading.Lock()
-        self.arms = {s: SimArm(s, limits, args.command_timeout) for s in sides}
-        self.grippers = {s: SimGripper(args.object_pct) for s in sides}
+        self.world = world(args.world) if args.world else None
+        if self.world is None:
+            self.arms = {s: SimArm(s, limits, args.command_timeout) for s in sides}
+            self.grippers = {s: SimGripper(args.object_pct) for s in sides}
+        else:
+            self.arms = {s: WorldArm(s, self.world, args.command_timeout) for s in sides}
+            self.grippers = {s: WorldGripper(s, self.world, args.gripper_stroke_m, topics.GRIPPER_MAX_FORCE_N)
+                             for s in sides}
         self.enabled = False  # as the real robot after boot: the client enables it
         self.stopped = args.estop
         self.estop_button = 1 if args.estop else 0  # ESTOP_BUTTON_PRESSED
@@ -202,6 +282,10 @@ class SimBaxter:
                     arm.step(dt_s, self.enabled)
                 for grip in self.grippers.values():
                     grip.step(dt_s)
+                if self.world is not None:
+                    self.world.advance(dt_s)
+                    for part in [*self.arms.values(), *self.grippers.values()]:
+                        part.after_advance()
                 pos = {"head_nod": 0.0, "head_pan": 0.0, "torso_t0": 0.0}
                 vel = dict.fromkeys(pos, 0.0)
                 for arm in self.arms.values():
@@ -229,6 +313,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--rate", type=float, default=100.0, help="joint and gripper state rate [Hz]")
     p.add_argument("--command-timeout", type=float, default=0.2, help="initial command timeout [s]")
     p.add_argument("--object-pct", type=float, default=None, help="object between the fingers [%%]")
+    p.add_argument("--world", metavar="SCENE_TOML", help="simulate with the core's simulated Baxter "
+                   "and this scene's objects (needs the project's interpreter, see above)")
+    p.add_argument("--gripper-stroke-m", type=float, default=0.1,
+                   help="with --world: the opening [m] at 100 %% (default 0.1, the simulated gripper's)")
     p.add_argument("--estop", action="store_true", help="start with the e-stop button pressed")
     p.add_argument("--mismatch", choices=["JointCommand", "EndEffectorCommand", "EndEffectorState",
                                           "AssemblyState"], help="give this type a wrong MD5 sum")
@@ -242,6 +330,8 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(sig, lambda *_: sim.stop.set())
     print("sim_baxter: up", flush=True)
     sim.run()
+    if sim.world is not None:
+        print("objects: " + json.dumps(sim.world.objects()), flush=True)
     node.shutdown_and_exit(0, "sim_baxter stopped")
     return 0
 

@@ -183,6 +183,8 @@ pub struct Pipeline {
     last_tick_us: Option<i64>,
     /// Segments whose sensor the calibration mounted (the needed ones).
     needed: Vec<Segment>,
+    /// The back end's arms (left, right): an arm not in use is never read, engaged or commanded.
+    in_use: [bool; 2],
 }
 
 fn empty_arm() -> ArmState {
@@ -203,7 +205,9 @@ impl Pipeline {
     ) -> Result<Self, PipelineError> {
         let est = build(params.method, &params.filter_params).map_err(PipelineError::Filter)?;
         let teleop = Teleop::baxter(urdf_text, &params.human, params.table_z_m, 1.0 / params.rate_hz)?;
+        let sides = backend.sides();
         Ok(Self {
+            in_use: Side::BOTH.map(|s| sides.contains(&s)),
             robot_joint_names: [teleop.arms[0].model.joint_names().to_vec(), teleop.arms[1].model.joint_names().to_vec()],
             receiver: Receiver::new(key, params.receiver.clone(), session_seed),
             sensors: std::array::from_fn(|_| SensorFilter::new(est.clone())),
@@ -349,7 +353,9 @@ impl Pipeline {
             self.clutch_pressed = true;
         }
         for (k, side) in Side::BOTH.into_iter().enumerate() {
-            self.backend.arm_state_into(side, &mut self.measured[k])?;
+            if self.in_use[k] {
+                self.backend.arm_state_into(side, &mut self.measured[k])?;
+            }
         }
         self.view.t_us = now_us;
         self.view.ticks += 1;
@@ -414,7 +420,7 @@ impl Pipeline {
             for k in 0..2 {
                 if self.teleop.engaged(k) {
                     self.teleop.arms[k].mapper.disengage();
-                } else if let Some(h) = &hands[k] {
+                } else if let (true, Some(h)) = (self.in_use[k], &hands[k]) {
                     self.teleop.engage(k, h, &self.measured[k].q_rad)?;
                 }
             }
@@ -444,7 +450,7 @@ impl Pipeline {
     /// to each connected pinch device as a set-point.
     fn haptics(&mut self, now_us: i64, dt_s: f64) -> Result<(), PipelineError> {
         for (k, side) in Side::BOTH.into_iter().enumerate() {
-            if let (false, Some(x_f)) = (self.holding, self.pinch[k].x_f_m) {
+            if let (false, true, Some(x_f)) = (self.holding, self.in_use[k], self.pinch[k].x_f_m) {
                 self.backend.command_gripper(side, self.params.finger_map.finger_to_gripper(x_f))?;
             }
             let id = haptic_board(side);
