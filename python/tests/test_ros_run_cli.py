@@ -45,6 +45,15 @@ def test_a_mismatching_message_is_a_clear_error(key_file, ros_env, capsys):
     assert "message_mismatch" in err and "JointCommand" in err, err
 
 
+def test_a_robot_that_cannot_be_enabled_is_a_clear_error(key_file, ros_env, capsys):
+    ros_env.start_sim("--estop")
+    rc = main(["run", "--robot", "baxter", "--master-uri", ros_env.uri, "--ros-ip", "127.0.0.1",
+               "--key", key_file, "--port", "0", "--duration-s", "1"])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "not_enabled" in err and "e-stop" in err, err
+
+
 def test_run_with_one_arm_holds_without_a_suit(key_file, ros_env, capsys):
     ros_env.start_sim()
     rc = main(["run", "--robot", "baxter", "--master-uri", ros_env.uri, "--ros-ip", "127.0.0.1",

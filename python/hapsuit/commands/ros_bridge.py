@@ -1,7 +1,7 @@
 """`hapsuit ros-bridge`: the suit's data on ROS 1 topics (topics and frames: hapsuit.ros.bridge).
 
-The live pipeline publishes its snapshots through :class:`hapsuit.ros.bridge.RosBridge` itself;
-this command replays recorded data through the same bridge, to set up and check the ROS side
+The live pipeline publishes its snapshots through the same :class:`hapsuit.ros.bridge.RosBridge`
+with ``hapsuit run --ros-bridge`` (``hapsuit.ros.live``); this command replays recorded data, to set up and check the ROS side
 (rviz, rostopic, a recorder) without the suit. Today's source is a BROAD trial's raw IMU samples,
 published as one sensor (``--sensor``) in real time (``--speed`` to scale), without an orientation
 estimate (orientation_covariance[0] = -1).
