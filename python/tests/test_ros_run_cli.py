@@ -67,6 +67,10 @@ def test_run_with_one_arm_holds_without_a_suit(key_file, ros_env, capsys):
     assert held == ticks and int(ticks) > 200  # no suit: no calibration, every tick held
 
 
-def test_objects_are_refused_for_a_real_robot(key_file, capsys):
+def test_settings_that_do_not_fit_a_real_robot_are_refused(key_file, capsys):
     assert main(["run", "--robot", "baxter", "--key", key_file, "--port", "0", "--objects", "glass@0.7,0.0"]) == 2
     assert "--objects and --targets set the simulated robot's table" in capsys.readouterr().err
+    assert main(["run", "--robot", "baxter", "--key", key_file, "--arms", "left,middle"]) == 2
+    assert "--arms must be left, right or left,right; got 'left,middle'" in capsys.readouterr().err
+    assert main(["run", "--robot", "baxter", "--key", key_file, "--rate-hz", "2"]) == 2
+    assert "rate_hz must be in 5..1000" in capsys.readouterr().err

@@ -114,7 +114,7 @@ def run(args) -> int:
 
     try:
         robot = baxter_backend(args)
-    except (BaxterError, RosSetupError) as e:
+    except (BaxterError, RosSetupError, ValueError) as e:  # ValueError: a bad --arms, --rate-hz, ...
         print(f"hapsuit run --robot baxter: {e}", file=sys.stderr)
         return 2
     with robot:
