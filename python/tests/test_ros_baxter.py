@@ -69,7 +69,11 @@ def test_limits_hold_whatever_is_commanded(ros):
         t_end = time.monotonic() + 10.0
         while echo.poll() is None and time.monotonic() < t_end:
             drive(robot, "left", wild, 0.1)
-        out = header + echo.communicate(timeout=10)[0]
+        if echo.poll() is None:
+            echo.kill()
+        # read on through the same buffered file: communicate() would skip what readline buffered
+        out = header + echo.stdout.read()
+        echo.wait(timeout=10)
         q = robot.read_state().arms["left"].q_rad
         assert q[0] == pytest.approx(S0_LIMIT) and q[3] == pytest.approx(E1_LOWER)
         rows = np.array([[float(x) for x in line.split(",")[:9]] for line in out.splitlines()[1:]])

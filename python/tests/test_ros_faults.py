@@ -2,6 +2,7 @@
 the robot's node gone and back, the master restarting."""
 
 import os
+import re
 import signal
 import time
 
@@ -31,7 +32,7 @@ def test_a_stopped_robot_is_not_enabled_clearly(ros):
 
 
 @pytest.mark.parametrize("mismatch, topic", [
-    ("JointCommand", topics.joint_command("left")),  # we publish, the robot refuses us
+    ("JointCommand", "/robot/limb/(left|right)/joint_command"),  # we publish, the robot refuses us (either arm's first)
     ("AssemblyState", topics.ROBOT_STATE)])  # the robot publishes, we refuse it
 def test_a_robot_with_other_message_definitions_is_refused_clearly(ros, mismatch, topic):
     ros.start_sim("--mismatch", mismatch)
@@ -40,7 +41,7 @@ def test_a_robot_with_other_message_definitions_is_refused_clearly(ros, mismatch
     assert err.value.code == "message_mismatch"
     message = str(err.value)
     print(message)
-    assert f"topic {topic}: the robot's side uses baxter_core_msgs/{mismatch}/{'0' * 32}" in message
+    assert re.search(f"topic {topic}: the robot's side uses baxter_core_msgs/{mismatch}/{'0' * 32}", message)
     assert f"hapsuit's generated messages are baxter_core_msgs/{mismatch}/" in message
 
 
