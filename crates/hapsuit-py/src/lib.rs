@@ -21,6 +21,7 @@ mod teleop;
 mod proto;
 mod pipeline;
 mod replay;
+mod py_backend;
 mod runtime;
 mod sim_suit;
 

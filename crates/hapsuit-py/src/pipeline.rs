@@ -1,11 +1,13 @@
-//! `hapsuit._core.LivePipeline`: the live pipeline (hapsuit-runtime) with the simulated Baxter,
-//! on its own thread on a UDP port, for `hapsuit run --robot sim`. `snapshot()` is the state the
+//! `hapsuit._core.LivePipeline`: the live pipeline (hapsuit-runtime) with the simulated Baxter or
+//! a Python robot back end (`robot=`, through [`PyBackend`]), on its own thread on a UDP port, for
+//! `hapsuit run`. `snapshot()` is the state the
 //! dashboard and the end-of-run summary read; `command()` takes the operator's commands.
 
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
+use std::time::Duration;
 
 use hapsuit_core::arm::{ArmModel, Side};
 use hapsuit_proto::SuitKey;
@@ -28,6 +30,19 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::arm::{calibration_dict, calibration_from_dict};
 use crate::errors::value_error;
+use crate::py_backend::PyBackend;
+
+/// The pipeline's lock, taken without holding the GIL while waiting: the pipeline thread's tick
+/// holds the lock and may need the GIL for a Python back end.
+fn lock<'a>(py: Python<'_>, pipeline: &'a Mutex<Pipeline>) -> MutexGuard<'a, Pipeline> {
+    loop {
+        match pipeline.try_lock() {
+            Ok(g) => return g,
+            Err(std::sync::TryLockError::Poisoned(e)) => return e.into_inner(),
+            Err(std::sync::TryLockError::WouldBlock) => py.detach(|| std::thread::sleep(Duration::from_micros(200))),
+        }
+    }
+}
 
 /// The commands `LivePipeline.command` takes.
 const COMMANDS: [&str; 8] =
@@ -43,13 +58,15 @@ struct Placement {
 pub struct PyLivePipeline {
     pipeline: Arc<Mutex<Pipeline>>,
     clock: Clock,
-    udp: Option<UdpEndpoint>,
+    // Behind mutexes so that every method takes `&self`: a snapshot waiting for the pipeline's
+    // lock (without the GIL) must not keep `start`/`stop` from another thread out.
+    udp: Mutex<Option<UdpEndpoint>>,
     port: u16,
     stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<Result<(), RunError>>>,
+    thread: Mutex<Option<JoinHandle<Result<(), RunError>>>>,
     placements: Vec<Placement>,
     urdf_text: String,
-    recording: Option<std::path::PathBuf>,
+    recording: Mutex<Option<std::path::PathBuf>>,
     /// The best magnetometer calibration progress of each sensor (the wizard's bars).
     magcal: Mutex<MagcalProgress>,
 }
@@ -62,9 +79,11 @@ fn arm(side: Side, lengths: [f64; 4]) -> ArmModel {
 impl PyLivePipeline {
     /// `key`: the suit's 32 bytes. `clock_scale`: None for real time. `objects`: (name, x, y,
     /// target (x, y) or None) on the table [m, base frame]. `lengths_m`: the operator's upper arm,
-    /// forearm, hand, shoulder width.
+    /// forearm, hand, shoulder width. `robot`: `"sim"` (the default, the simulated Baxter, whose
+    /// table holds `objects`) or a Python back end (`hapsuit.robots.base.RobotBackend`, e.g.
+    /// `BaxterBackend`; then `objects` must be empty: a real robot's table is not modelled).
     #[new]
-    #[pyo3(signature = (urdf_text, key, port = 0, clock_scale = None, objects = vec![], lengths_m = [0.30, 0.25, 0.18, 0.38], method = "hapsuit", host = "0.0.0.0", warm_up_s = None))]
+    #[pyo3(signature = (urdf_text, key, port = 0, clock_scale = None, objects = vec![], lengths_m = [0.30, 0.25, 0.18, 0.38], method = "hapsuit", host = "0.0.0.0", warm_up_s = None, robot = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         urdf_text: &str,
@@ -76,6 +95,7 @@ impl PyLivePipeline {
         method: &str,
         host: &str,
         warm_up_s: Option<f64>,
+        robot: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let key: [u8; 32] = key.try_into().map_err(|_| PyValueError::new_err(format!("the suit key must be 32 bytes, got {}", key.len())))?;
         let clock = match clock_scale {
@@ -90,29 +110,55 @@ impl PyLivePipeline {
             }
             params.calibration.warm_up_s = w;
         }
-        let mut sim = SimBaxter::new(urdf_text, SimBaxterParams::default()).map_err(value_error)?;
+        let python_robot = match robot {
+            Some(r) if r.extract::<String>().ok().as_deref() != Some("sim") => {
+                if r.is_instance_of::<pyo3::types::PyString>() {
+                    return Err(PyValueError::new_err(format!("robot must be \"sim\" or a robot back end object, got {r}")));
+                }
+                if !objects.is_empty() {
+                    return Err(PyValueError::new_err("objects are for the simulated robot's table (robot=\"sim\"); a Python back end takes none"));
+                }
+                Some(PyBackend::new(&r)?)
+            }
+            _ => None,
+        };
         let mut placements = Vec::new();
-        for (name, x, y, target) in objects {
-            let o = SimObject::preset(&name, x, y, sim.params.table_z_m)
-                .ok_or_else(|| PyValueError::new_err(format!("unknown object {name:?}: tennis_ball, small_plastic_bottle or glass")))?;
-            placements.push(Placement { name, start_m: o.pose_base.translation.vector.into(), target_xy_m: target });
-            sim.objects.push(o);
-        }
+        let backend: Box<dyn hapsuit_runtime::backend::RobotBackend> = match python_robot {
+            Some(b) => Box::new(b),
+            None => {
+                let mut sim = SimBaxter::new(urdf_text, SimBaxterParams::default()).map_err(value_error)?;
+                for (name, x, y, target) in objects {
+                    let o = SimObject::preset(&name, x, y, sim.params.table_z_m)
+                        .ok_or_else(|| PyValueError::new_err(format!("unknown object {name:?}: tennis_ball, small_plastic_bottle or glass")))?;
+                    placements.push(Placement { name, start_m: o.pose_base.translation.vector.into(), target_xy_m: target });
+                    sim.objects.push(o);
+                }
+                Box::new(SimBackend::new(sim))
+            }
+        };
         let addr: SocketAddr = format!("{host}:{port}").parse().map_err(|e| PyValueError::new_err(format!("address {host}:{port}: {e}")))?;
         let udp = UdpEndpoint::bind(addr, clock.clone()).map_err(|e| PyRuntimeError::new_err(format!("cannot listen on UDP {addr}: {e}")))?;
         let port = udp.local_addr().map_err(value_error)?.port();
         let seed = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(1, |d| d.subsec_nanos() ^ d.as_secs() as u32);
-        let pipeline = Pipeline::new(params, SuitKey::from_bytes(key), seed, urdf_text, Box::new(SimBackend::new(sim))).map_err(value_error)?;
+        let pipeline = Pipeline::new(params, SuitKey::from_bytes(key), seed, urdf_text, backend).map_err(value_error)?;
+        for (k, side) in Side::BOTH.into_iter().enumerate() {
+            if let Ok(names) = pipeline.backend.joint_names(side) {
+                let model = pipeline.teleop.arms[k].model.joint_names();
+                if names != model {
+                    return Err(PyValueError::new_err(format!("robot: the back end's {} joints are {names:?}, the URDF's arm has {model:?}", side.name())));
+                }
+            }
+        }
         Ok(Self {
             pipeline: Arc::new(Mutex::new(pipeline)),
             clock,
-            udp: Some(udp),
+            udp: Mutex::new(Some(udp)),
             port,
             stop: Arc::new(AtomicBool::new(false)),
-            thread: None,
+            thread: Mutex::new(None),
             placements,
             urdf_text: urdf_text.to_string(),
-            recording: None,
+            recording: Mutex::new(None),
             magcal: Mutex::new(MagcalProgress::default()),
         })
     }
@@ -123,10 +169,10 @@ impl PyLivePipeline {
         self.port
     }
 
-    /// The operator's upper arm, forearm, hand and shoulder width [m], as the body solver uses them.
+    /// The operator's upper arm, forearm, hand and shoulder width it uses [m] (`lengths_m`).
     #[getter]
-    fn lengths_m(&self) -> [f64; 4] {
-        let a = &self.pipeline.lock().unwrap().params.human[0];
+    fn lengths_m(&self, py: Python<'_>) -> [f64; 4] {
+        let a = lock(py, &self.pipeline).params.human[0];
         [a.upperarm_length_m, a.forearm_length_m, a.hand_length_m, a.shoulder_width_m]
     }
 
@@ -139,46 +185,47 @@ impl PyLivePipeline {
     /// Starts the loop on its thread (and the calibration); it runs `duration_s` of pipeline time
     /// or until `stop()`.
     #[pyo3(signature = (duration_s = None))]
-    fn start(&mut self, duration_s: Option<f64>) -> PyResult<()> {
-        let udp = self.udp.take().ok_or_else(|| PyRuntimeError::new_err("the pipeline was already started"))?;
+    fn start(&self, py: Python<'_>, duration_s: Option<f64>) -> PyResult<()> {
+        let udp = self.udp.lock().unwrap().take().ok_or_else(|| PyRuntimeError::new_err("the pipeline was already started"))?;
         let now = self.clock.now_us();
-        self.pipeline.lock().unwrap().start_calibration(now);
+        lock(py, &self.pipeline).start_calibration(now);
         let end = duration_s.map(|d| now + (d * 1e6) as i64);
-        self.thread = Some(spawn(self.pipeline.clone(), udp, self.clock.clone(), end, self.stop.clone()));
+        *self.thread.lock().unwrap() = Some(spawn(self.pipeline.clone(), udp, self.clock.clone(), end, self.stop.clone()));
         Ok(())
     }
 
     /// Records the run into `path` (`NAME.mcap`; `NAME.mcap.part` while it is written).
-    fn record(&mut self, path: std::path::PathBuf) -> PyResult<()> {
-        if self.pipeline.lock().unwrap().recorder.is_some() {
+    fn record(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        if lock(py, &self.pipeline).recorder.is_some() {
             return Err(PyRuntimeError::new_err("already recording: stop_recording() first"));
         }
         let rec = Recorder::create(&path, RecorderOptions::default()).map_err(value_error)?;
         let now = self.clock.now_us();
-        self.pipeline.lock().unwrap().record_to(rec, now, &self.urdf_text).map_err(value_error)?;
+        lock(py, &self.pipeline).record_to(rec, now, &self.urdf_text).map_err(value_error)?;
         Ok(())
     }
 
     /// The finished recording's path, after `stop()`.
     #[getter]
     fn recording(&self) -> Option<std::path::PathBuf> {
-        self.recording.clone()
+        self.recording.lock().unwrap().clone()
     }
 
     /// Whether the loop is still running.
     fn running(&self) -> bool {
-        self.thread.as_ref().is_some_and(|t| !t.is_finished())
+        self.thread.lock().unwrap().as_ref().is_some_and(|t| !t.is_finished())
     }
 
     /// Stops the loop and waits for it; raises what ended it early, if anything did.
-    fn stop(&mut self, py: Python<'_>) -> PyResult<()> {
+    fn stop(&self, py: Python<'_>) -> PyResult<()> {
         self.stop.store(true, Ordering::Relaxed);
-        if let Some(t) = self.thread.take() {
+        let thread = self.thread.lock().unwrap().take();
+        if let Some(t) = thread {
             let r = py.detach(|| t.join());
             r.map_err(|_| PyRuntimeError::new_err("the pipeline thread panicked"))?.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         }
-        if let Some(path) = self.pipeline.lock().unwrap().finish_recording().map_err(value_error)? {
-            self.recording = Some(path);
+        if let Some(path) = lock(py, &self.pipeline).finish_recording().map_err(value_error)? {
+            *self.recording.lock().unwrap() = Some(path);
         }
         Ok(())
     }
@@ -208,7 +255,7 @@ impl PyLivePipeline {
             None => Err("a command needs a \"name\"".to_string()),
         };
         let now = self.clock.now_us();
-        let result = parsed.and_then(|c| apply(&mut self.pipeline.lock().unwrap(), c, now));
+        let result = parsed.and_then(|c| apply(&mut lock(py, &self.pipeline), c, now));
         out.set_item("ok", result.is_ok())?;
         out.set_item("message", result.unwrap_or_else(|e| e))?;
         Ok(out)
@@ -216,15 +263,15 @@ impl PyLivePipeline {
 
     /// The calibration in use, as spec/session.md's `calibration.json` dict (None before one).
     fn calibration<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let c = self.pipeline.lock().unwrap().calibration.result.clone();
+        let c = lock(py, &self.pipeline).calibration.result.clone();
         c.map(|c| calibration_dict(py, &c)).transpose()
     }
 
     /// Ends the recording now (the run goes on): its final path, None if none was being made.
-    fn stop_recording(&mut self) -> PyResult<Option<std::path::PathBuf>> {
-        let path = self.pipeline.lock().unwrap().finish_recording().map_err(value_error)?;
+    fn stop_recording(&self, py: Python<'_>) -> PyResult<Option<std::path::PathBuf>> {
+        let path = lock(py, &self.pipeline).finish_recording().map_err(value_error)?;
         if path.is_some() {
-            self.recording.clone_from(&path);
+            self.recording.lock().unwrap().clone_from(&path);
         }
         Ok(path)
     }
@@ -232,7 +279,7 @@ impl PyLivePipeline {
     /// The whole state as plain Python values (see `hapsuit/commands/run.py` for its use).
     fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let now = self.clock.now_us();
-        let mut p = self.pipeline.lock().unwrap();
+        let mut p = lock(py, &self.pipeline);
         let d = PyDict::new(py);
         d.set_item("t_s", now as f64 * 1e-6)?;
         d.set_item("ticks", p.view.ticks)?;
@@ -305,6 +352,7 @@ impl PyLivePipeline {
             let live = p.calibration.result.as_ref().and_then(|c| solve_arm(&p.params.human[k], c, &p.sensors, now));
             e.set_item("q_human_live_rad", live.map(|r| r.q_rad.to_vec()))?;
             e.set_item("target_base_m", p.view.target_base_m[k])?;
+            e.set_item("target_base_wxyz", a.target_base.map(|t| hapsuit_core::frames::quat_to_wxyz(&t.rotation)))?;
             e.set_item("q_cmd_rad", a.q_cmd_rad.clone())?;
             if let Some(r) = state.arm(side) {
                 e.set_item("q_rad", r.q_rad.clone())?;
