@@ -5,11 +5,11 @@
 //! is counted in 100 Hz board equivalents (the receive path's cost is per packet).
 //!
 //! A stage passes when no board (the suit's or the generator's) lost a packet — a gap in its
-//! sequence numbers or fewer accepted than sent — and the ticks kept their slots: the loop's
-//! newest tick lagged the clock by at most two periods in 99 % of the samples (every 2 ms; the
-//! machine's other load preempts the loop now and then, which a maximum would count). The search
-//! doubles the load until a stage fails, then bisects. A stage where the generator could not
-//! hold its rate (95 %) says nothing and ends the search.
+//! sequence numbers or fewer accepted than sent — and the ticks kept their slots: at least 99 % of
+//! them ended before the next one was due (the machine's other work preempts the loop now and
+//! then, which a maximum would count). The search doubles the load until a stage fails, then
+//! bisects. A stage where the generator could not hold its rate (95 %) says nothing and ends
+//! the search.
 
 use std::sync::mpsc;
 use std::time::Duration;
@@ -17,7 +17,7 @@ use std::time::Duration;
 use hapsuit_proto::SuitKey;
 use hapsuit_runtime::stats::Stage;
 
-use super::affinity::pin_current_thread;
+use super::affinity::Placement;
 use super::loadgen::{LoadGen, SendReport};
 use super::rig::{BoardCounts, Rig, KEY};
 
@@ -33,10 +33,11 @@ pub struct StageResult {
     pub extra_boards: usize,
     pub rate_hz: f64,
     pub lost: u64,
-    pub tick_lag_p99_us: f64,
+    /// Scheduled tick → its end, p99 and max [µs].
+    pub tick_end_p99_us: f64,
     /// The pipeline thread's CPU time over the real time of the stage (1 = the whole core).
     pub cpu_load: Option<f64>,
-    pub tick_lag_max_us: u64,
+    pub tick_end_max_us: u64,
     pub generator_behind_us: i64,
     pub arrival_to_command_p99_us: u64,
     pub pass: bool,
@@ -57,16 +58,16 @@ fn lost_between(before: &BoardCounts, after: &BoardCounts, sent: &[(u8, u64)]) -
 }
 
 /// One stage with `extra_equiv` extra boards' worth of packets.
-pub fn stage(rig: &Rig, extra_equiv: usize, seconds: f64, nonce: u64, load_cores: &[usize]) -> Result<StageResult, String> {
+pub fn stage(rig: &Rig, extra_equiv: usize, seconds: f64, nonce: u64, load_at: &Placement) -> Result<StageResult, String> {
     let ids = extra_ids();
     let extra_boards = extra_equiv.min(ids.len());
     let rate_hz = if extra_boards == 0 { 100.0 } else { 100.0 * extra_equiv as f64 / extra_boards as f64 };
     let (ready_tx, ready_rx) = mpsc::channel::<usize>();
     let (go_tx, go_rx) = mpsc::channel::<()>();
-    let (addr, clock, cores) = (rig.addr, rig.clock.clone(), load_cores.to_vec());
+    let (addr, clock, at) = (rig.addr, rig.clock.clone(), load_at.clone());
     let mine: Vec<u8> = ids[..extra_boards].to_vec();
     let generator = std::thread::spawn(move || -> Result<SendReport, String> {
-        pin_current_thread(&cores);
+        at.apply();
         let mut g = LoadGen::new(addr, SuitKey::from_bytes(KEY), clock, &mine, nonce).map_err(|e| e.to_string())?;
         let connected = g.connect(Duration::from_secs(5)).map_err(|e| e.to_string())?;
         ready_tx.send(connected).map_err(|e| e.to_string())?;
@@ -81,7 +82,7 @@ pub fn stage(rig: &Rig, extra_equiv: usize, seconds: f64, nonce: u64, load_cores
     rig.reset_latency();
     let (cpu0, wall0) = (rig.pipeline_cpu_s(), std::time::Instant::now());
     go_tx.send(()).map_err(|e| e.to_string())?;
-    let lag = rig.tick_lag_us(|| generator.is_finished())?;
+    rig.wait_until(|| generator.is_finished())?;
     let cpu_load = rig.pipeline_cpu_s().zip(cpu0).map(|(c1, c0)| (c1 - c0) / wall0.elapsed().as_secs_f64());
     let report = generator.join().map_err(|_| "the load generator panicked".to_string())??;
     // Let the last datagrams in before counting.
@@ -92,17 +93,18 @@ pub fn stage(rig: &Rig, extra_equiv: usize, seconds: f64, nonce: u64, load_cores
     let sent: u64 = report.sent.iter().map(|(_, s)| s).sum();
     let achieved_hz = sent as f64 / report.elapsed_s.max(1e-9) / extra_boards.max(1) as f64;
     let generator_limited = extra_boards > 0 && achieved_hz < 0.95 * rate_hz;
-    let tick_lag_p99_us = lag.p50_p99().map_or(0.0, |x| x.1);
-    let pass = lost == 0 && tick_lag_p99_us <= 2.0 * rig.period_us as f64;
-    Ok(StageResult { extra_equiv, extra_boards, rate_hz, lost, tick_lag_p99_us, cpu_load, tick_lag_max_us: lag.max(), generator_behind_us: report.max_behind_us, arrival_to_command_p99_us: a2c, pass, generator_limited })
+    let ends = rig.timing.tick_end.lock().unwrap().clone();
+    let tick_end_p99_us = ends.p50_p99().map_or(f64::INFINITY, |x| x.1);
+    let pass = lost == 0 && tick_end_p99_us <= rig.period_us as f64;
+    Ok(StageResult { extra_equiv, extra_boards, rate_hz, lost, tick_end_p99_us, cpu_load, tick_end_max_us: ends.max(), generator_behind_us: report.max_behind_us, arrival_to_command_p99_us: a2c, pass, generator_limited })
 }
 
 /// The search: doubling from `first` extra boards, then bisecting `refine` times. Returns every
 /// stage and the largest passing extra load (None: not even `first` passed).
-pub fn search(rig: &Rig, first: usize, max_equiv: usize, seconds: f64, refine: usize, load_cores: &[usize], mut on_stage: impl FnMut(&StageResult)) -> Result<(Vec<StageResult>, Option<usize>, bool), String> {
+pub fn search(rig: &Rig, first: usize, max_equiv: usize, seconds: f64, refine: usize, load_at: &Placement, mut on_stage: impl FnMut(&StageResult)) -> Result<(Vec<StageResult>, Option<usize>, bool), String> {
     let mut stages = Vec::new();
     let mut run = |n: usize, stages: &mut Vec<StageResult>| -> Result<StageResult, String> {
-        let r = stage(rig, n, seconds, stages.len() as u64 + 1, load_cores)?;
+        let r = stage(rig, n, seconds, stages.len() as u64 + 1, load_at)?;
         on_stage(&r);
         stages.push(r.clone());
         // A failed stage may leave a backlog and unsynchronised clocks: let it drain.
@@ -144,20 +146,14 @@ pub fn search(rig: &Rig, first: usize, max_equiv: usize, seconds: f64, refine: u
     Ok((stages, good, limited))
 }
 
-/// The CPU-bound capacity [extra 100 Hz boards]: each stage's extra CPU use of the pipeline
-/// thread over `base_cpu` (the suit's boards alone, ticks included) gives a cost per board; the
-/// median of the stages' costs, extended to the rest of the core. Unlike loss, it does not depend
-/// on how often the machine's other work preempts the pipeline (though caches and batching do).
+/// The CPU-bound capacity [extra 100 Hz boards]: the pipeline thread's extra CPU use over
+/// `base_cpu` (the suit's boards alone, ticks included) in the most loaded stage the generator
+/// held, per extra board, extended to the rest of the core. Unlike loss, it does not depend on how
+/// often the machine's other work preempts the pipeline. The cost per packet falls with the load
+/// (a wake-up serves more datagrams), so the most loaded stage is the one to extend, and the
+/// figure errs low.
 pub fn cpu_bound_extra(stages: &[StageResult], base_cpu: f64) -> Option<f64> {
-    let mut per_board: Vec<f64> = stages
-        .iter()
-        .filter(|s| !s.generator_limited && s.extra_equiv > 0)
-        .filter_map(|s| Some((s.cpu_load? - base_cpu) / s.extra_equiv as f64))
-        .filter(|c| *c > 0.0)
-        .collect();
-    if per_board.is_empty() {
-        return None;
-    }
-    per_board.sort_by(f64::total_cmp);
-    Some((1.0 - base_cpu) / per_board[per_board.len() / 2])
+    let top = stages.iter().filter(|s| !s.generator_limited && s.extra_equiv > 0 && s.cpu_load.is_some()).max_by_key(|s| s.extra_equiv)?;
+    let per_board = (top.cpu_load? - base_cpu) / top.extra_equiv as f64;
+    (per_board > 0.0).then(|| (1.0 - base_cpu) / per_board)
 }

@@ -1,6 +1,8 @@
 //! A load generator: boards that speak the real protocol (Hello → Welcome through `BoardLink`,
 //! then IMU or haptic packets with their MACs under the suit's key) from one UDP socket, at a
-//! given rate per board, spread evenly over the period as independent boards would be. Each
+//! given rate per board, spread evenly over the period as independent boards would be (what is
+//! due goes out together when the generator wakes: at high rates, bursts of about a millisecond's
+//! packets). Each
 //! packet's header time is the shared clock just before it is encoded, so a receiver on the same
 //! clock reads its transport delay from the packet.
 //!
@@ -168,29 +170,28 @@ impl LoadGen {
         let t0 = self.clock.now_us();
         let total = (duration.as_secs_f64() * 1e6 / spacing_us).floor() as u64;
         let mut report = SendReport::default();
-        for j in 0..total {
-            let due = t0 + (j as f64 * spacing_us) as i64;
-            loop {
-                let ahead = due - self.clock.now_us();
-                if ahead <= 0 {
-                    report.max_behind_us = report.max_behind_us.max(-ahead);
-                    break;
-                }
-                if ahead > 300 {
-                    self.read_host()?;
-                    std::thread::sleep(Duration::from_micros((ahead - 200) as u64));
-                } else {
-                    std::thread::yield_now();
-                }
-            }
-            if j % 64 == 0 {
+        let mut j = 0u64;
+        while j < total {
+            let now = self.clock.now_us();
+            let due = |j: u64| t0 + (j as f64 * spacing_us) as i64;
+            if due(j) > now {
+                // Sleep rather than spin: the generator's core also runs the simulated suit.
                 self.read_host()?;
+                std::thread::sleep(Duration::from_micros((due(j) - now) as u64));
+                continue;
             }
-            let i = (j % n as u64) as usize;
-            let now = self.now();
-            if let Some(p) = self.data(i, now) {
-                self.send_packet(&p)?;
-                self.boards[i].sent += 1;
+            report.max_behind_us = report.max_behind_us.max(now - due(j));
+            while j < total && due(j) <= now {
+                let i = (j % n as u64) as usize;
+                let t = self.now();
+                if let Some(p) = self.data(i, t) {
+                    self.send_packet(&p)?;
+                    self.boards[i].sent += 1;
+                }
+                j += 1;
+                if j % 64 == 0 {
+                    self.read_host()?;
+                }
             }
         }
         report.elapsed_s = (self.clock.now_us() - t0) as f64 * 1e-6;

@@ -5,6 +5,7 @@ use hapsuit_runtime::stats::{Stage, StageSummary};
 
 use super::capacity::{cpu_bound_extra, StageResult};
 use super::floor::FloorReport;
+use super::affinity::Placement;
 use super::hist::Hist;
 
 pub struct Run {
@@ -15,8 +16,8 @@ pub struct Run {
     pub cpu_load: Option<f64>,
     pub stages: Vec<StageSummary>,
     pub tick_to_command: Hist,
-    /// The newest tick's lag behind the clock, sampled every 2 ms in the latency window.
-    pub tick_lag: Hist,
+    /// Scheduled tick → its end, in the latency window.
+    pub tick_end: Hist,
     /// (id, name, accepted, lost) over the latency window.
     pub boards: Vec<(u8, String, u64, u64)>,
     pub floor: FloorReport,
@@ -29,13 +30,14 @@ pub struct Run {
 pub struct Summary {
     pub runs: Vec<Run>,
     pub cores: Vec<usize>,
-    pub pipe: Vec<usize>,
-    pub load: Vec<usize>,
+    pub pipe: Placement,
+    pub load: Placement,
+    /// Whether the benchmark ran in its own scheduling group at the nice value.
+    pub own_group: bool,
     pub load_start: String,
     pub load_end: String,
     pub window_s: f64,
     pub stage_s: f64,
-    pub floor_s: f64,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -78,8 +80,9 @@ impl Summary {
         println!();
         println!("live pipeline benchmark — 7 IMU + 2 haptic boards at 100 Hz, loopback UDP, real time; {n} run(s), medians");
         println!(
-            "cores allowed {:?}: pipeline thread pinned to {:?}; simulated suit, load generator and monitor on {:?}",
-            self.cores, self.pipe, self.load
+            "cores allowed {:?}: pipeline thread (and the do-nothing receiver) pinned to {:?}; simulated suit, load generator and monitor on {:?}; nice {} (monitor 0){}",
+            self.cores, self.pipe.cores, self.load.cores, self.pipe.nice,
+            if self.own_group { ", in its own scheduling group at that nice" } else { "" }
         );
         println!("machine load average (1, 5, 15 min) at start {} / at end {} (other work shares these cores)", self.load_start, self.load_end);
         println!(
@@ -104,17 +107,20 @@ impl Summary {
         let t2c = med(runs, |r| r.tick_to_command.p50_p99());
         row("pipeline: arrival → command (to the tick's schedule)", a2c, count(Stage::ArrivalToCommand));
         row("pipeline: scheduled tick → command at the robot", t2c, Some(median(runs.iter().map(|r| r.tick_to_command.count() as f64).collect())));
+        row("pipeline: scheduled tick → tick done (overrun past 10 000)", med(runs, |r| r.tick_end.p50_p99()), Some(median(runs.iter().map(|r| r.tick_end.count() as f64).collect())));
         let transport = med(runs, |r| r.floor.transport.p50_p99());
         let a2t = med(runs, |r| r.floor.arrival_to_tick.p50_p99());
         let wake = med(runs, |r| r.floor.tick_wake.p50_p99());
-        println!("  peer, do-nothing receiver (same endpoint, same 100 Hz loop, same packets' rate and size; {} s):", self.floor_s);
+        println!("  peer, at the same time on the same cores: a do-nothing receiver (the pipeline's endpoint and 100 Hz loop; the suit's");
+        println!("  9 boards' packets, sizes and rate from the load generator):");
         row("floor: transport (encode → read, loopback UDP)", transport, Some(median(runs.iter().map(|r| r.floor.datagrams as f64).collect())));
         row("floor: arrival → tick (to the tick's schedule)", a2t, Some(median(runs.iter().map(|r| r.floor.arrival_to_tick.count() as f64).collect())));
         row("floor: scheduled tick → loop awake", wake, Some(median(runs.iter().map(|r| r.floor.tick_wake.count() as f64).collect())));
         println!();
         println!("  ratios, pipeline / do-nothing floor:");
-        println!("    arrival → command vs arrival → tick:        {}", ratio(a2c, a2t));
-        println!("    scheduled tick → command vs → loop awake:   {}", ratio(t2c, wake));
+        println!("    scheduled tick → command vs → loop awake:   {}  (the pipeline's own work and wake-up against a bare wake-up)", ratio(t2c, wake));
+        println!("    arrival → command vs arrival → tick:        {}  (the wait for the tick: set by the boards' phases against", ratio(a2c, a2t));
+        println!("      the tick — the suit's 7 boards have random clock offsets, the generator's are evenly spread — not by work)");
         if let (Some(a), Some(t), Some(tr)) = (a2c, t2c, transport) {
             println!(
                 "  end to end, sample on the wire → robot command ≈ transport + arrival→command + tick→command = {:.0} µs p50 (p99 each below {:.0} + {:.0} + {:.0})",
@@ -128,7 +134,6 @@ impl Summary {
                 a.0 / compute.max(1.0)
             );
         }
-        row("the loop's newest tick behind the clock (sampled every 2 ms)", med(runs, |r| r.tick_lag.p50_p99()), None);
         let cpu: Vec<f64> = runs.iter().filter_map(|r| r.cpu_load).collect();
         if !cpu.is_empty() {
             println!("  the pipeline thread's CPU use with the suit's 9 boards: {:.2} % of its core (median)", 100.0 * median(cpu));
@@ -146,9 +151,9 @@ impl Summary {
         }
         println!();
         println!("  capacity, one core (the pipeline thread pinned); {} s stages of extra IMU boards' packets on top of the suit's 9 boards.", self.stage_s);
-        println!("  criterion: a stage passes when no board lost a packet (no sequence gap, as many accepted as sent) and the loop's");
-        println!("  newest tick lagged the clock by at most two periods (20 ms) in 99 % of 2 ms samples; doubling from 16 extra boards,");
-        println!("  then bisecting; a stage where the generator could not hold 95 % of its rate ends the search (marked ?).");
+        println!("  criterion: a stage passes when no board lost a packet (no sequence gap, as many accepted as sent) and at least");
+        println!("  99 % of the ticks ended before the next one was due (10 ms after their own schedule); doubling from 16 extra");
+        println!("  boards, then bisecting; a stage where the generator could not hold 95 % of its rate ends the search (marked ?).");
         println!("  extra boards are authenticated, decoded, sequenced and counted like the suit's; only the 7 segments' boards are filtered.");
         for (k, r) in runs.iter().enumerate() {
             let stages: Vec<String> = r.cap_stages.iter().map(|s| format!("{}{}", s.extra_equiv, if s.generator_limited { "?" } else if s.pass { "✓" } else { "✗" })).collect();
@@ -172,7 +177,7 @@ impl Summary {
         if !cpu_caps.is_empty() {
             let m = median(cpu_caps);
             println!(
-                "  CPU-bound: the pipeline thread's extra CPU time per extra board (median over the stages), over the core's rest: {:.0} boards (×{:.0} the suit's 7)",
+                "  CPU-bound: the pipeline thread's extra CPU time per extra board in the most loaded stage, over the core's rest: {:.0} boards (×{:.0} the suit's 7)",
                 m, m / 7.0
             );
             println!("  (what one core would handle were it the pipeline's alone; the stages' CPU use is in the log above)");

@@ -17,7 +17,7 @@ use hapsuit_proto::SuitKey;
 use hapsuit_runtime::clock::Clock;
 use hapsuit_runtime::pipeline::run::run_loop;
 use hapsuit_runtime::pipeline::sim_backend::SimBackend;
-use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
+use hapsuit_runtime::pipeline::{HoldReason, Pipeline, PipelineParams};
 use hapsuit_runtime::udp::UdpEndpoint;
 use hapsuit_sim::imu::mpu9250::ErrorModel;
 use hapsuit_sim::objects::SimObject;
@@ -27,8 +27,7 @@ use hapsuit_simsuit::scene::Scene;
 use hapsuit_simsuit::world::{body_for_seed, WorldConfig};
 use hapsuit_simsuit::SuitConfig;
 
-use super::affinity::pin_current_thread;
-use super::hist::Hist;
+use super::affinity::Placement;
 use super::timed_backend::{CommandTiming, TimedBackend};
 
 pub const URDF: &str = include_str!("../../../../assets/robots/baxter/baxter.urdf");
@@ -71,7 +70,7 @@ fn thread_cpu_clock() -> Option<libc::clockid_t> {
 }
 
 impl Rig {
-    pub fn start(seed: u64, pipeline_cores: Vec<usize>, load_cores: Vec<usize>) -> Result<Rig, String> {
+    pub fn start(seed: u64, pipeline_at: Placement, suit_at: Placement) -> Result<Rig, String> {
         let clock = Clock::real();
         let subject = body_for_seed(seed).0.subject;
         let scene = Scene::from_toml(SCENE).map_err(|e| e.to_string())?;
@@ -99,7 +98,7 @@ impl Rig {
         let pipeline_thread = {
             let (p, c, s, cpu) = (pipeline.clone(), clock.clone(), stop.clone(), cpu_clock.clone());
             std::thread::spawn(move || {
-                pin_current_thread(&pipeline_cores);
+                pipeline_at.apply();
                 if let Some(id) = thread_cpu_clock() {
                     let _ = cpu.set(id);
                 }
@@ -119,7 +118,7 @@ impl Rig {
         let suit_thread = {
             let (c, s) = (clock.clone(), stop.clone());
             std::thread::spawn(move || {
-                pin_current_thread(&load_cores);
+                suit_at.apply();
                 hapsuit_simsuit::run(&config, &c, &s)
             })
         };
@@ -133,15 +132,18 @@ impl Rig {
         Ok(())
     }
 
-    /// Waits until the pipeline is calibrated and drives the robot after the simulated operator's
-    /// clutch press, then makes sure the arms are engaged (a press from the console if none is:
-    /// the live clutch can see the suit's press twice, which engages and disengages again).
-    /// Returns the seconds it took and which arms are engaged.
+    /// Waits until the pipeline is calibrated and drives the robot with an arm engaged. The
+    /// simulated operator presses the clutch about 6 s after the calibration; the console presses
+    /// it when that did not engage an arm: the live clutch can see the suit's one press twice
+    /// (engaging and disengaging again), and a stall of the machine can make the data stale for a
+    /// moment (a hold, after which only the clutch resumes). Returns the seconds it took and the
+    /// arms engaged.
     pub fn wait_engaged(&self, timeout: Duration) -> Result<(f64, [bool; 2]), String> {
         let t0 = Instant::now();
         let mut shown = String::new();
+        let mut calibrated_at = None;
         let mut driving_since = None;
-        let mut presses = 0;
+        let mut last_press = Instant::now();
         loop {
             self.check_running()?;
             {
@@ -153,23 +155,23 @@ impl Rig {
                     eprintln!("  {:5.1} s: {state}", t0.elapsed().as_secs_f64());
                     shown = state;
                 }
-                if p.view.hold.is_some() {
-                    driving_since = None;
-                } else {
-                    let since = *driving_since.get_or_insert_with(Instant::now);
-                    // The suit's press is 0.3 s long: wait it out before judging.
-                    if since.elapsed() > Duration::from_millis(1500) {
-                        if engaged.iter().any(|&e| e) {
-                            let origin = p.view.t_us - p.view.ticks as i64 * self.period_us;
-                            self.timing.origin_us.store(origin, Ordering::Relaxed);
-                            return Ok((t0.elapsed().as_secs_f64(), engaged));
-                        }
-                        if presses < 3 {
-                            presses += 1;
-                            eprintln!("  no arm engaged: pressing the clutch from the console");
-                            p.clutch_press();
-                        }
-                    }
+                if p.calibration.result.is_some() {
+                    calibrated_at.get_or_insert_with(Instant::now);
+                }
+                let suit_pressed = calibrated_at.is_some_and(|t| t.elapsed() > Duration::from_secs(10));
+                driving_since = if p.view.hold.is_none() { driving_since.or(Some(Instant::now())) } else { None };
+                // The suit's press is 0.3 s long: judge 1.5 s after the driving began.
+                let settled = driving_since.is_some_and(|t| t.elapsed() > Duration::from_millis(1500));
+                if settled && engaged.iter().any(|&e| e) {
+                    let origin = p.view.t_us - p.view.ticks as i64 * self.period_us;
+                    self.timing.origin_us.store(origin, Ordering::Relaxed);
+                    return Ok((t0.elapsed().as_secs_f64(), engaged));
+                }
+                let awaiting = p.view.hold == Some(HoldReason::AwaitingClutch) || (settled && !engaged.iter().any(|&e| e));
+                if suit_pressed && awaiting && last_press.elapsed() > Duration::from_secs(2) {
+                    eprintln!("  pressing the clutch from the console");
+                    p.clutch_press();
+                    last_press = Instant::now();
                 }
                 if t0.elapsed() > timeout {
                     return Err(format!("the pipeline did not engage within {timeout:?}: calibration {} ({:?}), hold {:?}", v.phase, v.message, p.view.hold));
@@ -202,26 +204,19 @@ impl Rig {
             .collect()
     }
 
-    /// Forgets the latency measured so far (stages and tick→command).
+    /// Forgets the latency measured so far (stages, tick→command, tick ends).
     pub fn reset_latency(&self) {
         self.pipeline.lock().unwrap().latency.reset();
-        self.timing.tick_to_command.lock().unwrap().reset();
+        self.timing.reset();
     }
 
-    /// Watches the loop until `done()`, every 2 ms: the lag of its newest tick behind the clock
-    /// [µs] (under a period plus the wake-up when on time; more when a tick overruns).
-    pub fn tick_lag_us(&self, mut done: impl FnMut() -> bool) -> Result<Hist, String> {
-        let mut lag = Hist::default();
+    /// Waits until `done()` (checked every 5 ms), failing if the pipeline or the suit stopped.
+    pub fn wait_until(&self, mut done: impl FnMut() -> bool) -> Result<(), String> {
         while !done() {
             self.check_running()?;
-            let l = {
-                let p = self.pipeline.lock().unwrap();
-                self.clock.now_us() - p.view.t_us
-            };
-            lag.record(l);
-            std::thread::sleep(Duration::from_millis(2));
+            std::thread::sleep(Duration::from_millis(5));
         }
-        Ok(lag)
+        Ok(())
     }
 
     pub fn stop(self) -> Result<(), String> {

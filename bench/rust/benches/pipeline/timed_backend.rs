@@ -1,7 +1,10 @@
 //! The simulated Baxter behind a wrapper that notes when each joint command reaches it, against
 //! the scheduled time of the tick that sent it. The pipeline's arrival→command stops at the tick's
 //! scheduled time; this is the rest of the way to the robot: the loop's wake-up lateness and the
-//! tick's own work (calibration check, body, mapping, CLIK, safety).
+//! tick's own work (calibration check, body, mapping, CLIK, safety). It also notes when each tick
+//! ends (the pipeline steps the back end last): a tick that ends after the next one's scheduled
+//! time has overrun its slot. The benchmark reads these without taking the pipeline's lock (a
+//! monitor holding it would stall the loop whenever the monitor's own core preempts it).
 
 use std::sync::atomic::{AtomicI64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -19,11 +22,25 @@ pub struct CommandTiming {
     pub origin_us: AtomicI64,
     /// Scheduled tick → joint command received [µs].
     pub tick_to_command: Mutex<Hist>,
+    /// Scheduled tick → the tick's end [µs].
+    pub tick_end: Mutex<Hist>,
 }
 
 impl Default for CommandTiming {
     fn default() -> Self {
-        Self { origin_us: AtomicI64::new(i64::MIN), tick_to_command: Mutex::new(Hist::default()) }
+        Self { origin_us: AtomicI64::new(i64::MIN), tick_to_command: Mutex::new(Hist::default()), tick_end: Mutex::new(Hist::default()) }
+    }
+}
+
+impl CommandTiming {
+    fn scheduled_us(&self, ticks_done: i64, period_us: i64) -> Option<i64> {
+        let origin = self.origin_us.load(Ordering::Relaxed);
+        (origin != i64::MIN).then(|| origin + (ticks_done + 1) * period_us)
+    }
+
+    pub fn reset(&self) {
+        self.tick_to_command.lock().expect("timing lock").reset();
+        self.tick_end.lock().expect("timing lock").reset();
     }
 }
 
@@ -53,9 +70,7 @@ impl RobotBackend for TimedBackend {
         self.inner.read_state()
     }
     fn command_joints(&mut self, side: Side, q_rad: &[f64]) -> Result<(), BackendError> {
-        let origin = self.timing.origin_us.load(Ordering::Relaxed);
-        if origin != i64::MIN {
-            let scheduled = origin + (self.ticks + 1) * self.period_us;
+        if let Some(scheduled) = self.timing.scheduled_us(self.ticks, self.period_us) {
             self.timing.tick_to_command.lock().expect("timing lock").record(self.clock.now_us() - scheduled);
         }
         self.inner.command_joints(side, q_rad)
@@ -70,8 +85,11 @@ impl RobotBackend for TimedBackend {
         self.inner.arm_state_into(side, out)
     }
     fn advance(&mut self, dt_s: f64) {
-        self.ticks += 1;
         self.inner.advance(dt_s);
+        if let Some(scheduled) = self.timing.scheduled_us(self.ticks, self.period_us) {
+            self.timing.tick_end.lock().expect("timing lock").record(self.clock.now_us() - scheduled);
+        }
+        self.ticks += 1;
     }
     fn objects(&self) -> Vec<(String, [f64; 3], Option<Side>)> {
         self.inner.objects()
