@@ -24,8 +24,8 @@ function connect() {
   socket.onmessage = (ev) => {
     const msg = JSON.parse(ev.data);
     if (msg.type === 'state') {
-      onState(msg);
-      socket.send('{"type":"ack"}'); // drawn: the server sends the next state (spec/dashboard.md)
+      // Drawn (or failed to): the server sends the next state (spec/dashboard.md).
+      try { onState(msg); } finally { socket.send('{"type":"ack"}'); }
     }
     else if (msg.type === 'reply') onReply(msg);
   };
