@@ -80,6 +80,9 @@ web/node_modules/.installed: web/package.json web/package-lock.json
 
 web: web/node_modules/.installed
 
+# The dashboard's Python tests serve the page's libraries.
+test-python: web
+
 # Debian's chromium drives the browser tests (playwright-core, no browser download).
 chromium:
 	@$(call APT_ENSURE,chromium)
