@@ -20,9 +20,9 @@ mod teleop;
 // --- live system ---
 mod proto;
 mod pipeline;
-mod replay;
 mod runtime;
 mod sim_suit;
+mod replay;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -42,9 +42,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- live system ---
     proto::register(m)?;
     pipeline::register(m)?;
-    replay::register(m)?;
     runtime::register(m)?;
     sim_suit::register(m)?;
+    replay::register(m)?;
 
     Ok(())
 }
