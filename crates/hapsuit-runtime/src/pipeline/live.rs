@@ -168,6 +168,12 @@ pub struct Pipeline {
     pub view: TickView,
     /// The run's MCAP recording, if one is made ([`Pipeline::record_to`]).
     pub recorder: Option<Recorder>,
+    /// What a recording needs to replay the run: the receiver's session seed, the key's id, and
+    /// each sensor's IMU settings as last recorded; a write error of an operator event.
+    session_seed: u32,
+    key_id: String,
+    recorded_settings: [Option<hapsuit_proto::ImuSettings>; 7],
+    recording_error: Option<RecordingError>,
     robot_joint_names: [Vec<String>; 2],
     /// Newest datagram arrival whose samples a command used, per sensor [µs].
     arrival_us: [i64; 7],
@@ -183,12 +189,6 @@ pub struct Pipeline {
     last_tick_us: Option<i64>,
     /// Segments whose sensor the calibration mounted (the needed ones).
     needed: Vec<Segment>,
-    /// What a recording needs to replay the run: the receiver's session seed, the key's id, and
-    /// each sensor's IMU settings as last recorded.
-    session_seed: u32,
-    key_id: String,
-    recorded_settings: [Option<hapsuit_proto::ImuSettings>; 7],
-    recording_error: Option<RecordingError>,
 }
 
 fn empty_arm() -> ArmState {
@@ -207,9 +207,9 @@ impl Pipeline {
         urdf_text: &str,
         backend: Box<dyn RobotBackend>,
     ) -> Result<Self, PipelineError> {
+        let key_id = crate::replay::params::key_id(&key);
         let est = build(params.method, &params.filter_params).map_err(PipelineError::Filter)?;
         let teleop = Teleop::baxter(urdf_text, &params.human, params.table_z_m, 1.0 / params.rate_hz)?;
-        let key_id = crate::replay::params::key_id(&key);
         Ok(Self {
             robot_joint_names: [teleop.arms[0].model.joint_names().to_vec(), teleop.arms[1].model.joint_names().to_vec()],
             receiver: Receiver::new(key, params.receiver.clone(), session_seed),
@@ -221,6 +221,10 @@ impl Pipeline {
             pinch: [PinchView::default(); 2],
             view: TickView::default(),
             recorder: None,
+            session_seed,
+            key_id,
+            recorded_settings: [None; 7],
+            recording_error: None,
             arrival_us: [i64::MIN; 7],
             session: [0; 7],
             estop: false,
@@ -232,10 +236,6 @@ impl Pipeline {
             prev_x_g_m: [None; 2],
             last_tick_us: None,
             needed: Vec::with_capacity(7),
-            session_seed,
-            key_id,
-            recorded_settings: [None; 7],
-            recording_error: None,
             params,
         })
     }

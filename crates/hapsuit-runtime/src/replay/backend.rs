@@ -28,8 +28,9 @@ impl RecordedRobot {
 }
 
 impl RobotBackend for RecordedRobot {
+    /// The arms whose state was recorded (an arm the live robot did not use has none).
     fn sides(&self) -> Vec<Side> {
-        Side::BOTH.to_vec()
+        Side::BOTH.into_iter().filter(|s| !self.joint_names[side_index(*s)].is_empty()).collect()
     }
 
     fn joint_names(&self, side: Side) -> Result<Vec<String>, BackendError> {
