@@ -124,7 +124,7 @@ impl PyLivePipeline {
     fn start(&mut self, duration_s: Option<f64>) -> PyResult<()> {
         let udp = self.udp.take().ok_or_else(|| PyRuntimeError::new_err("the pipeline was already started"))?;
         let now = self.clock.now_us();
-        self.pipeline.lock().unwrap().start_calibration(now);
+        self.pipeline.lock().unwrap().calibration.start(now);
         let end = duration_s.map(|d| now + (d * 1e6) as i64);
         self.thread = Some(spawn(self.pipeline.clone(), udp, self.clock.clone(), end, self.stop.clone()));
         Ok(())
@@ -175,7 +175,7 @@ impl PyLivePipeline {
             Some("estop") => (true, { p.emergency_stop(true); "emergency stop: both arms hold".to_string() }),
             Some("release_estop") => (true, { p.emergency_stop(false); "released: engage with the clutch".to_string() }),
             Some("engage" | "disengage") => (true, { p.clutch_press(); "clutch pressed".to_string() }),
-            Some("calibrate_start" | "calibrate_retry") => (true, { p.start_calibration(self.clock.now_us()); "calibration started".to_string() }),
+            Some("calibrate_start" | "calibrate_retry") => (true, { p.calibration.start(self.clock.now_us()); "calibration started".to_string() }),
             Some(other) => (false, format!("command {other:?} is not handled by this pipeline: estop, release_estop, engage, disengage, calibrate_start, calibrate_retry")),
             None => (false, "a command needs a \"name\"".to_string()),
         };

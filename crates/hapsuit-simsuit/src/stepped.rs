@@ -97,7 +97,7 @@ pub fn run_stepped(run: &SteppedRun, on_tick: &mut dyn FnMut(u64, u64)) -> Resul
         let packet = decode(welcome[0].data(), &run.key).map_err(|e| e.to_string())?;
         link.on_packet(&packet, 2).map_err(|e| e.to_string())?;
     }
-    p.start_calibration(T0_US);
+    p.calibration.start(T0_US);
     let ticks = (timeline.duration_s() * 1e6) as i64 / TICK_US - 2;
     let mut report = SteppedReport { ticks: 0, calibrated_at_s: None, commanded_ticks: [0; 2], recording: None };
     let mut calibrated_at: Option<i64> = None;

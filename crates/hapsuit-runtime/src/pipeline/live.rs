@@ -25,7 +25,7 @@ use super::body::{chain, solve_arm};
 use super::boards::{haptic_board, haptic_side, imu_segment, side_index};
 use super::record;
 use crate::recording::{Recorder, RecordingError};
-use super::calibrate::{LiveCalibration, LiveCalibrationParams};
+use super::calibrate::{LiveCalibration, LiveCalibrationParams, Phase};
 use super::sensor::SensorFilter;
 use super::teleop::Teleop;
 use crate::backend::{ArmState, RobotBackend};
@@ -174,6 +174,8 @@ pub struct Pipeline {
     key_id: String,
     recorded_settings: [Option<hapsuit_proto::ImuSettings>; 7],
     recording_error: Option<RecordingError>,
+    /// The calibration's phase after the last recorded tick.
+    phase_after_tick: Phase,
     robot_joint_names: [Vec<String>; 2],
     /// Newest datagram arrival whose samples a command used, per sensor [µs].
     arrival_us: [i64; 7],
@@ -225,6 +227,7 @@ impl Pipeline {
             key_id,
             recorded_settings: [None; 7],
             recording_error: None,
+            phase_after_tick: Phase::Idle,
             arrival_us: [i64::MIN; 7],
             session: [0; 7],
             estop: false,
@@ -275,13 +278,6 @@ impl Pipeline {
     pub fn clutch_press(&mut self) {
         self.clutch_pressed = true;
         self.record_event(serde_json::json!({"event": "clutch"}));
-    }
-
-    /// Starts (or restarts) the live calibration at `now_us` (recorded, unlike a direct
-    /// `calibration.start`, so that a replay starts it at the same place).
-    pub fn start_calibration(&mut self, now_us: i64) {
-        self.calibration.start(now_us);
-        self.record_event(serde_json::json!({"event": "calibration_start", "t_us": now_us}));
     }
 
     /// An operator's command into the recording, stamped with the newest tick's time; a write
@@ -380,6 +376,11 @@ impl Pipeline {
             return Err(e.into());
         }
         if let Some(rec) = &mut self.recorder {
+            // A calibration (re)started since the last tick (`calibration.start` acts only here).
+            if let (true, Phase::WarmUp { until_us }) = (self.calibration.phase != self.phase_after_tick, &self.calibration.phase) {
+                let start_us = until_us - (self.calibration.params.warm_up_s * 1e6) as i64;
+                record::event(rec, now_us, &serde_json::json!({"event": "calibration_start", "t_us": start_us}))?;
+            }
             record::tick(rec, now_us, self.view.ticks)?;
         }
         self.receiver.poll(now_us);
@@ -390,6 +391,7 @@ impl Pipeline {
         self.calibration.tick(now_us, &self.sensors);
         if let (Some(rec), Some(before)) = (&mut self.recorder, &phase_before) {
             record::calibration_step(rec, now_us, before, &self.calibration.phase, self.calibration.result.as_ref())?;
+            self.phase_after_tick.clone_from(&self.calibration.phase);
         }
         if !had_calibration && self.calibration.result.is_some() && self.params.engage_after_calibration {
             self.clutch_pressed = true;

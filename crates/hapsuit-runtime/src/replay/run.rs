@@ -84,7 +84,7 @@ pub fn replay(path: &Path, key: SuitKey, options: &ReplayOptions, progress: &mut
             }
             Input::Event(Event::EmergencyStop(on)) => pipeline.emergency_stop(*on),
             Input::Event(Event::Clutch) => pipeline.clutch_press(),
-            Input::Event(Event::CalibrationStart { t_us }) => pipeline.start_calibration(*t_us),
+            Input::Event(Event::CalibrationStart { t_us }) => pipeline.calibration.start(*t_us),
             Input::Tick { t_us } => {
                 pipeline.tick(*t_us).map_err(pipeline_err)?;
                 // What the live loop would have sent (Welcomes, Pings, set-points) goes nowhere.
