@@ -121,7 +121,7 @@ fn record_stepped_run<'py>(
     if !(task_s.is_finite() && task_s > 0.0) {
         return Err(PyValueError::new_err(format!("task_s: expected a number > 0, got {task_s}")));
     }
-    let run = SteppedRun { seed, scenario, task_s, method, key: suit_key(key)?, urdf_text, record: Some(path) };
+    let run = SteppedRun { seed, scenario, task_s, method, key: suit_key(key)?, urdf_text, record: Some(path), commands: vec![], max_pose_misfit_deg: None };
     let mut callback_error = None;
     let mut tick = |done: u64, total: u64| {
         if let (Some(cb), None) = (&on_tick, &callback_error) {

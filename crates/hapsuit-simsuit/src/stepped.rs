@@ -2,20 +2,21 @@
 //! each IMU board's packet (the subject's exact signals as raw MPU-9250 readings, no sensor
 //! errors) handed to `Pipeline::datagram` 2 ms before each 10 ms tick, the live calibration on
 //! the subject's own N/T/F protocol, then the operator's clutch press, an emergency stop and its
-//! release and a second clutch press during the task, against the simulated Baxter. No sockets,
-//! no threads and no wall clock: the same run every time, about 40× faster than real time. It
-//! makes recordings for the replay and export tests (`hapsuit._core.record_stepped_run`).
+//! release and a second clutch press during the task (and any dashboard commands the caller
+//! gives), against the simulated Baxter. No sockets, no threads and no wall clock: the same run
+//! every time, about 40× faster than real time. It makes recordings for the replay and export tests (`hapsuit._core.record_stepped_run`).
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
-use hapsuit_core::arm::Side;
+use hapsuit_core::arm::{Calibration, Side};
 use hapsuit_core::orientation::Method;
 use hapsuit_proto::{
     decode, encode_to_array, AccelRange, BoardAction, BoardLink, BoardLinkParams, Capabilities, FirmwareVersion, GyroRange, ImuPacket,
     ImuSettings, Packet, Payload, SuitKey, Window,
 };
 use hapsuit_runtime::pipeline::boards::imu_board;
+use hapsuit_runtime::pipeline::run::{apply, Command};
 use hapsuit_runtime::pipeline::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
 use hapsuit_runtime::recording::{Recorder, RecorderOptions};
@@ -45,6 +46,12 @@ pub struct SteppedRun {
     pub urdf_text: String,
     /// Where to record (`NAME.mcap`), if anywhere.
     pub record: Option<PathBuf>,
+    /// The dashboard's commands, each carried out (`pipeline::run::apply`) just before tick N
+    /// (counted from 1), whether or not the pipeline takes it.
+    pub commands: Vec<(u64, Command)>,
+    /// The calibration's limit on a pose's misfit [deg] (`None`: the default); a small one makes
+    /// the live calibration refuse a pose.
+    pub max_pose_misfit_deg: Option<f64>,
 }
 
 /// What it did.
@@ -55,6 +62,8 @@ pub struct SteppedReport {
     /// Ticks at which each arm was commanded.
     pub commanded_ticks: [u64; 2],
     pub recording: Option<PathBuf>,
+    /// The calibration in use at the end.
+    pub calibration: Option<Calibration>,
 }
 
 fn encoded(p: &Packet, key: &SuitKey) -> Vec<u8> {
@@ -71,6 +80,9 @@ pub fn run_stepped(run: &SteppedRun, on_tick: &mut dyn FnMut(u64, u64)) -> Resul
     let mut params = PipelineParams::new([body.arm(Side::Left), body.arm(Side::Right)], SimBaxterParams::default().table_z_m);
     params.method = run.method;
     params.calibration.warm_up_s = WARM_UP_S;
+    if let Some(limit) = run.max_pose_misfit_deg {
+        params.calibration.fit.max_pose_misfit_deg = limit;
+    }
     let sim = SimBaxter::new(&run.urdf_text, SimBaxterParams::default()).map_err(|e| e.to_string())?;
     let mut p = Pipeline::new(params, run.key.clone(), 0x5EED ^ run.seed as u32, &run.urdf_text, Box::new(SimBackend::new(sim))).map_err(|e| e.to_string())?;
     if let Some(path) = &run.record {
@@ -99,7 +111,7 @@ pub fn run_stepped(run: &SteppedRun, on_tick: &mut dyn FnMut(u64, u64)) -> Resul
     }
     p.calibration.start(T0_US);
     let ticks = (timeline.duration_s() * 1e6) as i64 / TICK_US - 2;
-    let mut report = SteppedReport { ticks: 0, calibrated_at_s: None, commanded_ticks: [0; 2], recording: None };
+    let mut report = SteppedReport { ticks: 0, calibrated_at_s: None, commanded_ticks: [0; 2], recording: None, calibration: None };
     let mut calibrated_at: Option<i64> = None;
     for i in 1..=ticks {
         let t_s = (i * TICK_US) as f64 * 1e-6;
@@ -120,6 +132,10 @@ pub fn run_stepped(run: &SteppedRun, on_tick: &mut dyn FnMut(u64, u64)) -> Resul
             Some(450) => p.emergency_stop(false),
             _ => {}
         }
+        for (_, c) in run.commands.iter().filter(|(at, _)| *at == i as u64) {
+            // Between the datagrams and the tick, as the live loop does.
+            let _ = apply(&mut p, c.clone(), t_us - 1_000);
+        }
         p.tick(t_us).map_err(err)?;
         p.receiver.take_outgoing().for_each(drop);
         if calibrated_at.is_none() && p.calibration.result.is_some() {
@@ -132,6 +148,7 @@ pub fn run_stepped(run: &SteppedRun, on_tick: &mut dyn FnMut(u64, u64)) -> Resul
         report.ticks += 1;
         on_tick(report.ticks, ticks as u64);
     }
+    report.calibration.clone_from(&p.calibration.result);
     report.recording = p.finish_recording().map_err(err)?;
     Ok(report)
 }

@@ -3,13 +3,16 @@
 //! MCAP, replayed by hapsuit-runtime's replay with the robot's recorded state; every sensor
 //! quaternion, joint angle, wrist position and robot command within 1e-9 of the recorded one. A
 //! copy of the recording taken mid-run (what a kill leaves) replays up to its last flushed chunk.
-//! The export's files parse back with the session readers.
+//! The export's files parse back with the session readers. A run using the dashboard's commands
+//! (a refused pose retried, a calibration loaded, a quick N-pose) replays the same.
 
 use std::path::PathBuf;
 
 use hapsuit_core::orientation::Method;
 use hapsuit_core::session::{parse_arms_csv, parse_imu_csv, SessionMeta};
 use hapsuit_proto::SuitKey;
+use hapsuit_runtime::pipeline::run::Command;
+use hapsuit_runtime::recording::{decode, read_recording};
 use hapsuit_runtime::replay::{export, replay, Kind, ReplayOptions};
 use hapsuit_sim::subject::Scenario;
 use hapsuit_simsuit::stepped::{run_stepped, SteppedRun};
@@ -27,7 +30,7 @@ fn a_recorded_run_replays_to_the_same_estimates_and_exports() {
     let key = SuitKey::from_bytes([3; 32]);
     let path = d.join("run.mcap");
     let cut = d.join("cut.mcap.part");
-    let run = SteppedRun { seed: 5, scenario: Scenario::Reach, task_s: 8.0, method: Method::Hapsuit, key: key.clone(), urdf_text: urdf, record: Some(path.clone()) };
+    let run = SteppedRun { seed: 5, scenario: Scenario::Reach, task_s: 8.0, method: Method::Hapsuit, key: key.clone(), urdf_text: urdf, record: Some(path.clone()), commands: vec![], max_pose_misfit_deg: None };
     let part = d.join("run.mcap.part");
     // 45 s in (after the calibration, during the task): what a kill would leave.
     let r = run_stepped(&run, &mut |tick, _| {
@@ -90,7 +93,7 @@ fn a_recorded_run_replays_to_the_same_estimates_and_exports() {
     }
 
     // Another method: new estimates, compared with the recorded ones.
-    let rep = replay(&path, key, &ReplayOptions { method: Some(Method::Paper), out: d.join("paper.mcap") }, &mut |_, _| {}).unwrap();
+    let rep = replay(&path, key.clone(), &ReplayOptions { method: Some(Method::Paper), out: d.join("paper.mcap") }, &mut |_, _| {}).unwrap();
     let q = rep.comparison.get(Kind::SensorQuaternion);
     assert_eq!((rep.recorded_method, rep.method), (Method::Hapsuit, Method::Paper));
     assert!(q.matched > 1000 && q.max_angle_deg > 0.01, "{q:?}");
@@ -112,5 +115,32 @@ fn a_recorded_run_replays_to_the_same_estimates_and_exports() {
     assert_eq!(rows.len(), ex.arm_rows);
     assert!(rows.len() > 1500, "{}", rows.len());
     assert!(ex.calibration_json.as_deref().unwrap().contains("hapsuit-calibration/1"));
+
+    // The dashboard's commands: a calibration refused (a tight misfit limit) and its pose
+    // retried, the first run's calibration loaded, a quick N-pose re-calibration; each recorded
+    // and replayed through the same `apply`.
+    let saved = r.calibration.clone().expect("the first run calibrated");
+    let commands = vec![(3_700, Command::RetryPose), (3_900, Command::LoadCalibration(saved.clone())), (4_300, Command::QuickN)];
+    let ops = d.join("ops.mcap");
+    let run = SteppedRun { task_s: 10.0, record: Some(ops.clone()), commands, max_pose_misfit_deg: Some(0.01), ..run };
+    let r = run_stepped(&run, &mut |_, _| {}).unwrap();
+    assert!(r.commanded_ticks.iter().all(|&n| n > 100), "the loaded calibration drives the robot: {:?}", r.commanded_ticks);
+    let events = |path: &std::path::Path| -> Vec<(i64, String)> {
+        let rec = read_recording(path).unwrap();
+        rec.messages.iter().filter(|m| m.topic == "/hapsuit/events").map(|m| (m.t_us, decode::string_msg(&m.data).unwrap())).collect()
+    };
+    let recorded = events(&ops);
+    for name in ["retry_pose", "load_calibration", "quick_n"] {
+        assert!(recorded.iter().any(|(_, e)| e.contains(&format!("\"event\":\"{name}\""))), "{name} not in {recorded:?}");
+    }
+    let rep = replay(&ops, key.clone(), &ReplayOptions { method: None, out: d.join("ops_again.mcap") }, &mut |_, _| {}).unwrap();
+    assert_eq!(rep.ticks, r.ticks);
+    for (kind, k) in &rep.comparison.kinds {
+        println!("{:>20}: {:>6} matched, max |Δ| {:.1e} (retry, load, quick N)", kind.name(), k.matched, k.max_abs);
+        assert!(k.matched > 100, "{kind:?}: {k:?}");
+        assert_eq!((k.only_recorded, k.only_replayed), (0, 0), "{kind:?}");
+        assert!(k.max_abs <= 1e-9, "{kind:?}: {k:?}");
+    }
+    assert_eq!(events(&rep.out), recorded, "the replay carries out and records the same commands");
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -12,7 +12,7 @@
 use std::net::SocketAddr;
 use std::time::Instant;
 
-use hapsuit_core::arm::{ArmModel, Segment, Side};
+use hapsuit_core::arm::{ArmModel, Calibration, Pose, Segment, Side};
 use hapsuit_core::haptics::FingerGripperMap;
 use hapsuit_core::mapping::hand_pose_torso;
 use hapsuit_core::orientation::{build, Method, OrientationError, Params};
@@ -284,6 +284,29 @@ impl Pipeline {
         self.record_event(serde_json::json!({"event": "clutch"}));
     }
 
+    /// Redoes the pose the calibration refused ([`LiveCalibration::retry_pose`]), recorded.
+    pub fn retry_pose(&mut self) -> Result<Pose, String> {
+        let pose = self.calibration.retry_pose()?;
+        self.record_event(serde_json::json!({"event": "retry_pose"}));
+        Ok(pose)
+    }
+
+    /// Starts the quick N-pose re-calibration at `now_us` ([`LiveCalibration::quick_n`]),
+    /// recorded with its time (and not as a calibration start: it keeps the heading).
+    pub fn quick_n(&mut self, now_us: i64) -> Result<(), String> {
+        self.calibration.quick_n(now_us)?;
+        self.phase_after_tick.clone_from(&self.calibration.phase);
+        self.record_event(serde_json::json!({"event": "quick_n", "t_us": now_us}));
+        Ok(())
+    }
+
+    /// Uses `calibration` from now on ([`LiveCalibration::load`]), recorded in full (every
+    /// number exactly, so that a replay uses the same).
+    pub fn load_calibration(&mut self, calibration: Calibration) {
+        self.record_event(serde_json::json!({"event": "load_calibration", "calibration": record::exact_calibration_json(&calibration)}));
+        self.calibration.load(calibration);
+    }
+
     /// An operator's command into the recording, stamped with the newest tick's time; a write
     /// error is returned by the next tick.
     fn record_event(&mut self, event: serde_json::Value) {
@@ -452,7 +475,7 @@ impl Pipeline {
             if solved && self.teleop.engaged(k) {
                 record::robot_command(rec, side, now_us, &self.robot_joint_names[k], &self.teleop.arms[k].q_cmd_rad)?;
             }
-            if let (false, Some(x_f)) = (self.holding, self.pinch[k].x_f_m) {
+            if let (false, true, Some(x_f)) = (self.holding, self.in_use[k], self.pinch[k].x_f_m) {
                 record::gripper_command(rec, side, now_us, self.params.finger_map.finger_to_gripper(x_f))?;
             }
             if let Some(x_f) = self.pinch[k].x_f_m {

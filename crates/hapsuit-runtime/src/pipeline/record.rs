@@ -1,11 +1,12 @@
 //! What a live run writes to its MCAP recording (crate::recording): the run's parameters and the
 //! URDF once at the start; every datagram as received (arrival time, source address); each IMU
 //! sample with its estimate (and its magnetometer reading), each board's IMU settings when they
-//! change; the operator's commands (emergency stop, clutch, calibration start) where they happened;
-//! per tick its time, the segments' orientations on `/tf`, the operator's joints and wrists, the
-//! robot's measured joints and gripper, the commands sent to it and the pinch devices' haptic
-//! signals; the live calibration's pose windows and result. Enough to replay the run
-//! ([`crate::replay`]) and to export it as a session (spec/recording.md).
+//! change; the operator's commands (emergency stop, clutch, calibration start, pose retry, quick
+//! N-pose, calibration loaded) where they happened; per tick its time, the segments' orientations
+//! on `/tf`, the operator's joints and wrists, the robot's measured joints and gripper, the
+//! commands sent to it and the pinch devices' haptic signals; the live calibration's pose windows
+//! and result. Enough to replay the run ([`crate::replay`]) and to export it as a session
+//! (spec/recording.md).
 //! Topic and frame names are static: recording a per-sample or per-tick message allocates nothing
 //! here (the run's parameters, events and calibration steps are JSON text, written rarely).
 
@@ -138,6 +139,19 @@ pub fn calibration_json(c: &Calibration) -> serde_json::Value {
         "mountings": mountings,
         "residuals": residuals,
     })
+}
+
+/// A calibration exactly as held (a loaded one, in `/hapsuit/events`): the heading, each mounting
+/// in order as its stored `[w, x, y, z]` (not sign-canonicalised, not renormalised when read back)
+/// and each residual; read back by `crate::replay::inputs`.
+pub fn exact_calibration_json(c: &Calibration) -> serde_json::Value {
+    let mountings: Vec<_> = c.mountings.iter().map(|(s, q)| serde_json::json!([s.name(), [q.w, q.i, q.j, q.k]])).collect();
+    let residuals: Vec<_> = c
+        .residuals
+        .iter()
+        .map(|r| serde_json::json!({"segment": r.segment.name(), "pose_deg": r.pose_deg, "leave_one_out_deg": r.leave_one_out_deg}))
+        .collect();
+    serde_json::json!({"heading_rad": c.heading_rad, "mountings": mountings, "residuals": residuals})
 }
 
 /// One arm's wrist centre relative to its shoulder, torso frame [m].

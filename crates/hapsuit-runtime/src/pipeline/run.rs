@@ -103,11 +103,11 @@ pub fn apply(p: &mut Pipeline, cmd: Command, now_us: i64) -> Result<String, Stri
             p.calibration.start(now_us);
             Ok("calibration started".into())
         }
-        Command::RetryPose => p.calibration.retry_pose().map(|pose| format!("redo the {}-pose: move, then hold it still", pose.name())),
-        Command::QuickN => p.calibration.quick_n(now_us).map(|()| "quick re-calibration: hold the N-pose still".into()),
+        Command::RetryPose => p.retry_pose().map(|pose| format!("redo the {}-pose: move, then hold it still", pose.name())),
+        Command::QuickN => p.quick_n(now_us).map(|()| "quick re-calibration: hold the N-pose still".into()),
         Command::LoadCalibration(c) => {
             let n = c.mountings.len();
-            p.calibration.load(c);
+            p.load_calibration(c);
             Ok(format!("calibration loaded ({n} of {} sensors)", Segment::ALL.len()))
         }
     }

@@ -18,8 +18,9 @@ use hapsuit_core::session::device::DeviceSettings;
 use hapsuit_core::session::imu_csv::{write_imu_csv, ImuSeries};
 use hapsuit_core::session::meta::{Phase, SensorInfo, SessionMeta, Subject};
 
-use super::inputs::{Event, Input, RecordedInputs};
+use super::inputs::{Input, RecordedInputs};
 use super::{read, ReplayError};
+use crate::pipeline::run::Command;
 use crate::pipeline::record::{CALIBRATION_TOPIC, DEVICE_TOPICS, HUMAN_TOPICS, IMU_TOPICS, MAG_TOPICS, WRIST_TOPICS};
 use crate::recording::{decode, Recording};
 
@@ -56,7 +57,7 @@ fn device(path: &Path, i: usize, topic: &str, v: &serde_json::Value) -> Result<D
 /// The calibration's phases, and its result, from the recorded calibration steps and events.
 fn phases(path: &Path, rec: &Recording, inputs: &RecordedInputs, last_sample_us: i64) -> Result<(Vec<Phase>, Option<serde_json::Value>), ReplayError> {
     let starts: Vec<i64> = inputs.inputs.iter().filter_map(|x| match x {
-        Input::Event(Event::CalibrationStart { t_us }) => Some(*t_us),
+        Input::Command { t_us, command: Command::CalibrateStart } => Some(*t_us),
         _ => None,
     }).collect();
     let mut poses: Vec<Phase> = Vec::new();

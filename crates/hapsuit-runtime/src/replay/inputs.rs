@@ -1,32 +1,29 @@
 //! What a replay feeds the pipeline, read from a recording: the run's parameters and URDF, then
 //! in file order (the order the live pipeline saw them, since it records each as it handles it)
-//! every datagram with its arrival time and source, every operator event and every tick, with the
+//! every datagram with its arrival time and source, every operator command and every tick, with the
 //! robot's measured state recorded at each tick. A recording cut short (a crash, a kill) ends at
 //! its last flushed chunk; the inputs then stop at the last tick whose robot state is complete.
 
 use std::net::SocketAddr;
 use std::path::Path;
 
+use hapsuit_core::arm::{Calibration, Segment, SensorResidual};
+use nalgebra::{Quaternion, UnitQuaternion};
+
 use crate::backend::ArmState;
+use crate::pipeline::run::Command;
 use crate::pipeline::record::{EVENTS_TOPIC, GRIPPER_TOPICS, PARAMS_TOPIC, RAW_TOPIC, ROBOT_TOPICS, TICK_TOPIC};
 use crate::recording::{decode, Recording};
 
 use super::params::{from_json, RecordedRun};
 use super::ReplayError;
 
-/// An operator's command (`/hapsuit/events`).
-#[derive(Debug, Clone, PartialEq)]
-pub enum Event {
-    EmergencyStop(bool),
-    Clutch,
-    CalibrationStart { t_us: i64 },
-}
-
 /// One thing the live pipeline handled.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Input {
     Datagram { arrival_us: i64, from: SocketAddr, data: Vec<u8> },
-    Event(Event),
+    /// An operator's command (`/hapsuit/events`), carried out by `pipeline::run::apply` at `t_us`.
+    Command { t_us: i64, command: Command },
     Tick { t_us: i64 },
 }
 
@@ -57,17 +54,59 @@ fn empty_arm() -> ArmState {
     ArmState { q_rad: Vec::new(), dq_rad_s: Vec::new(), gripper_opening_m: 0.0, gripper_force_n: 0.0, enabled: true }
 }
 
-/// The event of one `/hapsuit/events` message.
-fn event(text: &str) -> Result<Event, String> {
+/// The command of one `/hapsuit/events` message stamped `stamp_us`, and the time it acts at.
+fn command(text: &str, stamp_us: i64) -> Result<(i64, Command), String> {
     let v: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+    let t_us = |name: &str| v.get("t_us").and_then(|t| t.as_i64()).ok_or_else(|| format!("{name}: field t_us: expected an integer"));
     match v.get("event").and_then(|e| e.as_str()) {
-        Some("estop") => v.get("on").and_then(|b| b.as_bool()).map(Event::EmergencyStop).ok_or_else(|| "estop: field on: expected true or false".into()),
-        Some("clutch") => Ok(Event::Clutch),
-        Some("calibration_start") => {
-            v.get("t_us").and_then(|t| t.as_i64()).map(|t_us| Event::CalibrationStart { t_us }).ok_or_else(|| "calibration_start: field t_us: expected an integer".into())
+        Some("estop") => {
+            let on = v.get("on").and_then(|b| b.as_bool()).ok_or("estop: field on: expected true or false")?;
+            Ok((stamp_us, Command::EmergencyStop(on)))
         }
-        other => Err(format!("field event: expected estop, clutch or calibration_start, found {other:?}")),
+        Some("clutch") => Ok((stamp_us, Command::Clutch)),
+        Some("calibration_start") => Ok((t_us("calibration_start")?, Command::CalibrateStart)),
+        Some("retry_pose") => Ok((stamp_us, Command::RetryPose)),
+        Some("quick_n") => Ok((t_us("quick_n")?, Command::QuickN)),
+        Some("load_calibration") => {
+            let c = v.get("calibration").ok_or("load_calibration: no field calibration")?;
+            Ok((stamp_us, Command::LoadCalibration(exact_calibration(c).map_err(|e| format!("load_calibration: calibration: {e}"))?)))
+        }
+        other => Err(format!("field event: expected estop, clutch, calibration_start, retry_pose, quick_n or load_calibration, found {other:?}")),
     }
+}
+
+/// A calibration as `pipeline::record::exact_calibration_json` wrote it, every number as it was.
+fn exact_calibration(v: &serde_json::Value) -> Result<Calibration, String> {
+    let numbers = |v: &serde_json::Value, what: &str| -> Result<Vec<f64>, String> {
+        v.as_array().and_then(|a| a.iter().map(serde_json::Value::as_f64).collect()).ok_or_else(|| format!("{what}: expected an array of numbers"))
+    };
+    let three = |v: &serde_json::Value, what: &str| -> Result<[f64; 3], String> {
+        numbers(v, what)?.try_into().map_err(|_| format!("{what}: expected 3 numbers"))
+    };
+    let segment = |v: Option<&serde_json::Value>, what: &str| -> Result<Segment, String> {
+        let name = v.and_then(|n| n.as_str()).ok_or_else(|| format!("{what}: expected a segment name"))?;
+        Segment::from_name(name).ok_or_else(|| format!("{what}: unknown segment {name:?}"))
+    };
+    let heading_rad = v.get("heading_rad").and_then(|h| h.as_f64()).ok_or("field heading_rad: expected a number")?;
+    let mut mountings = Vec::new();
+    for (i, m) in v.get("mountings").and_then(|m| m.as_array()).ok_or("field mountings: expected an array")?.iter().enumerate() {
+        let what = format!("mountings[{i}]");
+        let s = segment(m.get(0), &what)?;
+        let q: [f64; 4] = m.get(1).map(|q| numbers(q, &what)).transpose()?.and_then(|q| q.try_into().ok()).ok_or_else(|| format!("{what}: expected [segment, [w, x, y, z]]"))?;
+        // As stored: the quaternion was unit when recorded, and renormalising could change a bit.
+        mountings.push((s, UnitQuaternion::new_unchecked(Quaternion::new(q[0], q[1], q[2], q[3]))));
+    }
+    let mut residuals = Vec::new();
+    for (i, r) in v.get("residuals").and_then(|r| r.as_array()).ok_or("field residuals: expected an array")?.iter().enumerate() {
+        let what = format!("residuals[{i}]");
+        let field = |name: &str| r.get(name).ok_or_else(|| format!("{what}: no field {name}"));
+        residuals.push(SensorResidual {
+            segment: segment(r.get("segment"), &what)?,
+            pose_deg: three(field("pose_deg")?, &format!("{what}.pose_deg"))?,
+            leave_one_out_deg: three(field("leave_one_out_deg")?, &format!("{what}.leave_one_out_deg"))?,
+        });
+    }
+    Ok(Calibration { heading_rad, mountings, residuals })
 }
 
 impl RecordedInputs {
@@ -94,7 +133,8 @@ impl RecordedInputs {
                 inputs.push(Input::Datagram { arrival_us, from, data });
             } else if topic == EVENTS_TOPIC {
                 let text = decode::string_msg(&m.data).map_err(at)?;
-                inputs.push(Input::Event(event(&text).map_err(|e| bad(path, format!("message {i} on {EVENTS_TOPIC}: {e}")))?));
+                let (t_us, command) = command(&text, m.t_us).map_err(|e| bad(path, format!("message {i} on {EVENTS_TOPIC}: {e}")))?;
+                inputs.push(Input::Command { t_us, command });
             } else if topic == TICK_TOPIC {
                 let (t_us, index, _) = decode::tick(&m.data).map_err(at)?;
                 // Ticks are numbered on from those the pipeline had run when the recording began.

@@ -8,9 +8,10 @@ use hapsuit_proto::SuitKey;
 
 use super::backend::RecordedRobot;
 use super::compare::{compare, Comparison, Estimates};
-use super::inputs::{Event, Input, RecordedInputs};
+use super::inputs::{Input, RecordedInputs};
 use super::params::key_id;
 use super::{read, ReplayError};
+use crate::pipeline::run::apply;
 use crate::pipeline::Pipeline;
 use crate::recording::{Recorder, RecorderOptions};
 
@@ -82,9 +83,13 @@ pub fn replay(path: &Path, key: SuitKey, options: &ReplayOptions, progress: &mut
                 pipeline.datagram(data, *from, *arrival_us).map_err(pipeline_err)?;
                 datagrams += 1;
             }
-            Input::Event(Event::EmergencyStop(on)) => pipeline.emergency_stop(*on),
-            Input::Event(Event::Clutch) => pipeline.clutch_press(),
-            Input::Event(Event::CalibrationStart { t_us }) => pipeline.calibration.start(*t_us),
+            // Through the live loop's own `apply`; a command the live pipeline carried out and
+            // this one refuses means the replay has diverged.
+            Input::Command { t_us, command } => {
+                if let Err(e) = apply(&mut pipeline, command.clone(), *t_us) {
+                    return Err(bad(path, format!("input {i}: the recorded command {command:?} was refused on replay: {e}")));
+                }
+            }
             Input::Tick { t_us } => {
                 pipeline.tick(*t_us).map_err(pipeline_err)?;
                 // What the live loop would have sent (Welcomes, Pings, set-points) goes nowhere.
