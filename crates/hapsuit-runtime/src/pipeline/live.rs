@@ -455,6 +455,7 @@ impl Pipeline {
     }
 
     fn record_tick(&mut self, now_us: i64) -> Result<(), PipelineError> {
+        let gripper_m = [self.gripper_target_m(0), self.gripper_target_m(1)];
         let Some(rec) = &mut self.recorder else { return Ok(()) };
         let q: [_; 7] = std::array::from_fn(|k| self.sensors[k].newest.map(|e| e.q_earth_sensor));
         record::sensor_frames(rec, now_us, &q)?;
@@ -475,8 +476,8 @@ impl Pipeline {
             if solved && self.teleop.engaged(k) {
                 record::robot_command(rec, side, now_us, &self.robot_joint_names[k], &self.teleop.arms[k].q_cmd_rad)?;
             }
-            if let (false, true, Some(x_f)) = (self.holding, self.in_use[k], self.pinch[k].x_f_m) {
-                record::gripper_command(rec, side, now_us, self.params.finger_map.finger_to_gripper(x_f))?;
+            if let Some(opening_m) = gripper_m[k] {
+                record::gripper_command(rec, side, now_us, opening_m)?;
             }
             if let Some(x_f) = self.pinch[k].x_f_m {
                 let x_g = self.params.finger_map.gripper_to_finger(m.gripper_opening_m);
@@ -531,12 +532,22 @@ impl Pipeline {
         Ok(())
     }
 
+    /// The opening arm `k`'s gripper is commanded to this tick [m]: the operator's finger mapped,
+    /// unless holding, for an arm in use with a pinch device reporting (what is commanded is what
+    /// is recorded).
+    fn gripper_target_m(&self, k: usize) -> Option<f64> {
+        match (self.holding, self.in_use[k], self.pinch[k].x_f_m) {
+            (false, true, Some(x_f)) => Some(self.params.finger_map.finger_to_gripper(x_f)),
+            _ => None,
+        }
+    }
+
     /// Grippers follow the operator's fingers (unless holding); the gripper's opening goes back
     /// to each connected pinch device as a set-point.
     fn haptics(&mut self, now_us: i64, dt_s: f64) -> Result<(), PipelineError> {
         for (k, side) in Side::BOTH.into_iter().enumerate() {
-            if let (false, true, Some(x_f)) = (self.holding, self.in_use[k], self.pinch[k].x_f_m) {
-                self.backend.command_gripper(side, self.params.finger_map.finger_to_gripper(x_f))?;
+            if let Some(opening_m) = self.gripper_target_m(k) {
+                self.backend.command_gripper(side, opening_m)?;
             }
             let id = haptic_board(side);
             let Some(board) = self.receiver.board_mut(id) else { continue };
@@ -562,5 +573,29 @@ impl Pipeline {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::replay::backend::RecordedRobot;
+
+    #[test]
+    fn an_arm_not_in_use_gets_no_gripper_command() {
+        let urdf = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/baxter/baxter.urdf")).unwrap();
+        let arm = |side| ArmModel { side, upperarm_length_m: 0.3, forearm_length_m: 0.25, hand_length_m: 0.18, shoulder_width_m: 0.38 };
+        // The back end has the left arm only.
+        let left_only = RecordedRobot::new(vec![], [vec!["left_s0".into()], vec![]]);
+        let mut p = Pipeline::new(PipelineParams::new([arm(Side::Left), arm(Side::Right)], -0.25), SuitKey::from_bytes([1; 32]), 7, &urdf, Box::new(left_only)).unwrap();
+        assert_eq!(p.in_use, [true, false]);
+        p.pinch[0].x_f_m = Some(0.03);
+        p.pinch[1].x_f_m = Some(0.03);
+        p.holding = false;
+        let left = p.gripper_target_m(0).expect("the left arm follows its finger");
+        assert_eq!(left, p.params.finger_map.finger_to_gripper(0.03));
+        assert_eq!(p.gripper_target_m(1), None, "the right arm is not in use");
+        p.holding = true;
+        assert_eq!(p.gripper_target_m(0), None, "no gripper moves while holding");
     }
 }
