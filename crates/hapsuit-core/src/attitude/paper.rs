@@ -107,19 +107,34 @@ impl PaperAttitude {
     ) -> AttitudeStep {
         let q = self.q;
         // Eqs. (1)–(2): q̇_ω = ½ q ⊗ (0, ω), integrated over one step: q_ω = q + q̇_ω·Δt.
-        let q_omega = q + pure_product(&q, gyr_rad_s) * (0.5 * dt_s);
+        let q_dot_dt = pure_product(&q, gyr_rad_s);
         let Some(a) = normalized(acc) else {
             // No direction to correct toward: the step is the gyroscope's alone.
-            self.q = unit(q_omega);
+            self.q = unit(q + q_dot_dt * (0.5 * dt_s));
             return AttitudeStep::default();
         };
         let m = mag.and_then(normalized);
-        // Eqs. (3)–(5): one step of length μ against the normalised gradient.
-        let grad = objective_gradient(&q, &a, m.as_ref());
-        let grad_norm = grad.norm();
-        let q_nabla = if grad_norm > 0.0 { q - grad * (self.half_omega_max_rad_s * dt_s / grad_norm) } else { q };
-        // Eq. (6): the blend, renormalised.
-        self.q = unit(q_nabla * self.gamma + q_omega * (1.0 - self.gamma));
+        // Eqs. (3)–(5): the objective's gradient g; q_∇ = q − μ·g/‖g‖.
+        let g = objective_gradient(&q, &a, m.as_ref());
+        let g_norm2 = g.norm_squared();
+        // Eq. (6), q ∝ γ·q_∇ + (1 − γ)·q_ω, with q_∇ and q_ω substituted:
+        //   γ·q_∇ + (1 − γ)·q_ω = b − γμ·g/‖g‖,   b = q + (1 − γ)·½Δt·q ⊗ (0, ω),
+        // and, since the renormalisation removes any positive factor, scaled by ‖g‖:
+        //   q = w/‖w‖,   w = ‖g‖·b − γμ·g,   ‖w‖² = ‖g‖²·(‖b‖² + (γμ)²) − 2γμ·‖g‖·(b·g).
+        // The same quaternion as blending q_∇ and q_ω literally (to rounding), with one division
+        // instead of two, and ‖w‖ from sums that are ready before ‖g‖ is, on the chain of
+        // dependent operations from one sample's estimate to the next.
+        let b = q + q_dot_dt * ((1.0 - self.gamma) * 0.5 * dt_s);
+        self.q = if g_norm2 > 0.0 {
+            let gamma_mu = self.gamma * self.half_omega_max_rad_s * dt_s;
+            let g_norm = g_norm2.sqrt();
+            let w = b * g_norm - g * gamma_mu;
+            let w_norm2 = g_norm2 * (b.norm_squared() + gamma_mu * gamma_mu) - 2.0 * gamma_mu * g_norm * b.dot(&g);
+            w * (1.0 / w_norm2.sqrt())
+        } else {
+            // At the objective's minimum q_∇ = q: the blend is b.
+            unit(b)
+        };
         AttitudeStep { acc_used: true, mag_used: m.is_some() }
     }
 }
