@@ -69,13 +69,29 @@ impl Default for MagCalParams {
     }
 }
 
+/// P's entries P_ij (i ≤ j) in `HardIronKalman::p`, row by row of the upper triangle: P is
+/// symmetric, so its 10 distinct entries are kept and updated, not 16.
+const P00: usize = 0;
+const P01: usize = 1;
+const P02: usize = 2;
+const P03: usize = 3;
+const P11: usize = 4;
+const P12: usize = 5;
+const P13: usize = 6;
+const P22: usize = 7;
+const P23: usize = 8;
+const P33: usize = 9;
+/// `p`'s index of P_ij, for any i, j.
+const P_INDEX: [[usize; 4]; 4] = [[P00, P01, P02, P03], [P01, P11, P12, P13], [P02, P12, P22, P23], [P03, P13, P23, P33]];
+
 /// The calibration's state: estimate x = (c, k), covariance P, counters.
 #[derive(Clone, Debug)]
 pub struct HardIronKalman {
     params: MagCalParams,
     /// (c_x, c_y, c_z) [µT], k = ‖c‖² − R_B² [µT²].
     x: Vector4<f64>,
-    p: Matrix4<f64>,
+    /// P's upper triangle, indexed by the `Pij` constants.
+    p: [f64; 10],
     started: bool,
     /// `converged()` as of the last change of x or P (checked there, not per reading).
     converged: bool,
@@ -84,7 +100,7 @@ pub struct HardIronKalman {
 
 impl HardIronKalman {
     pub fn new(params: MagCalParams) -> Self {
-        Self { params, x: Vector4::zeros(), p: Matrix4::zeros(), started: false, converged: false, updates: 0 }
+        Self { params, x: Vector4::zeros(), p: [0.0; 10], started: false, converged: false, updates: 0 }
     }
 
     pub fn params(&self) -> &MagCalParams {
@@ -103,7 +119,7 @@ impl HardIronKalman {
 
     /// The state (c_x, c_y, c_z, k) and its covariance P (units µT, µT²; µT², µT³, µT⁴).
     pub fn state(&self) -> (Vector4<f64>, Matrix4<f64>) {
-        (self.x, self.p)
+        (self.x, Matrix4::from_fn(|i, j| self.p[P_INDEX[i][j]]))
     }
 
     /// Every offset component's standard deviation is below `converged_ut`, and the implied
@@ -117,9 +133,9 @@ impl HardIronKalman {
         let t = self.params.converged_ut * self.params.converged_ut;
         // The field strength (a square root) only once the variances pass.
         self.started
-            && self.p[(0, 0)] < t
-            && self.p[(1, 1)] < t
-            && self.p[(2, 2)] < t
+            && self.p[P00] < t
+            && self.p[P11] < t
+            && self.p[P22] < t
             && (self.params.field_min_ut..=self.params.field_max_ut).contains(&self.field_strength_ut())
     }
 
@@ -153,13 +169,31 @@ impl HardIronKalman {
         // Eq. (15), with the scale s of the module docs.
         let sigma_y = 2.0 * self.params.field_noise_ut;
         let r = sigma_y * sigma_y * y / gyr_norm_rad_s;
-        // Eqs. (12)–(14). With P symmetric, (I − K H) P = P − (P Hᵀ)(P Hᵀ)ᵀ/(H P Hᵀ + R); the outer
-        // product of one vector with itself is symmetric to the bit, so P stays symmetric.
-        let h = Vector4::new(2.0 * mag_ut.x, 2.0 * mag_ut.y, 2.0 * mag_ut.z, -1.0);
-        let ph: Vector4<f64> = self.p * h;
-        let inv_s = 1.0 / (h.dot(&ph) + r);
-        self.x += ph * ((y - h.dot(&self.x)) * inv_s);
-        self.p -= (ph * ph.transpose()) * inv_s;
+        // Eqs. (12)–(14), written out for H = [2m_x, 2m_y, 2m_z, −1] and a symmetric P:
+        //   P Hᵀ = 2·(P_i0 m_x + P_i1 m_y + P_i2 m_z) − P_i3,   S = H P Hᵀ + R,
+        //   x ← x + P Hᵀ·(y − H x)/S,   P ← (I − K H) P = P − (P Hᵀ)(P Hᵀ)ᵀ/S,
+        // the last on P's 10 distinct entries (the outer product of one vector with itself is
+        // symmetric, so P stays symmetric to the bit). Sums in nalgebra's order (a matrix-vector
+        // product column by column, a 4-vector dot product pairwise), the same to the bit.
+        let (mx, my, mz) = (2.0 * mag_ut.x, 2.0 * mag_ut.y, 2.0 * mag_ut.z);
+        let p = &mut self.p;
+        let ph = [
+            p[P00] * mx + p[P01] * my + p[P02] * mz - p[P03],
+            p[P01] * mx + p[P11] * my + p[P12] * mz - p[P13],
+            p[P02] * mx + p[P12] * my + p[P22] * mz - p[P23],
+            p[P03] * mx + p[P13] * my + p[P23] * mz - p[P33],
+        ];
+        let inv_s = 1.0 / ((mx * ph[0] + mz * ph[2]) + (my * ph[1] - ph[3]) + r);
+        let x = &mut self.x;
+        let gain = (y - ((mx * x[0] + mz * x[2]) + (my * x[1] - x[3]))) * inv_s;
+        for (xi, phi) in x.iter_mut().zip(ph) {
+            *xi += phi * gain;
+        }
+        for i in 0..4 {
+            for j in i..4 {
+                p[P_INDEX[i][j]] -= ph[i] * ph[j] * inv_s;
+            }
+        }
         self.updates += 1;
         self.converged = self.check_converged();
         true
@@ -171,17 +205,18 @@ impl HardIronKalman {
         let sc = self.params.offset_prior_ut;
         let sk = 2.0 * y_ut2.sqrt() * sc + sc * sc;
         self.x = Vector4::new(0.0, 0.0, 0.0, -y_ut2);
-        self.p = Matrix4::from_diagonal(&Vector4::new(sc * sc, sc * sc, sc * sc, sk * sk));
+        self.p = [0.0; 10];
+        (self.p[P00], self.p[P11], self.p[P22], self.p[P33]) = (sc * sc, sc * sc, sc * sc, sk * sk);
         self.started = true;
     }
 
     fn add_process_noise(&mut self, dt_s: f64) {
         let q = self.params.offset_walk_ut_sqrt_s * self.params.offset_walk_ut_sqrt_s * dt_s;
         let c2 = self.offset_ut().norm_squared();
-        self.p[(0, 0)] += q;
-        self.p[(1, 1)] += q;
-        self.p[(2, 2)] += q;
-        self.p[(3, 3)] += 4.0 * c2 * q;
+        self.p[P00] += q;
+        self.p[P11] += q;
+        self.p[P22] += q;
+        self.p[P33] += 4.0 * c2 * q;
         self.converged = self.check_converged();
     }
 }
