@@ -41,7 +41,7 @@ impl Estimator {
     /// The method is dispatched once per call, so the loop is compiled per method.
     pub fn update_batch(&mut self, input: &BatchInput<'_>, q_out: &mut [[f64; 4]]) -> Result<(), OrientationError> {
         match self {
-            Estimator::Paper(e) => run_batch(e, input, q_out),
+            Estimator::Paper(e) => e.update_batch(input, q_out),
             Estimator::Hapsuit(e) => run_batch(e, input, q_out),
         }
     }

@@ -13,9 +13,12 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::attitude::init::initial_orientation;
 use crate::attitude::{PaperAttitude, PaperAttitudeParams};
+use crate::frames::quat_to_wxyz;
 use crate::magcal::{HardIronKalman, MagCalParams};
 
+use super::batch::BatchInput;
 use super::diagnostics::{Diagnostics, MagCalDiagnostics};
+use super::error::OrientationError;
 use super::params::{flag, number, ParamInfo, ParamSet, ParamValue};
 use super::OrientationEstimator;
 
@@ -111,35 +114,69 @@ impl Default for PaperEstimator {
     }
 }
 
-impl OrientationEstimator for PaperEstimator {
-    #[inline]
-    fn update(&mut self, gyr_rad_s: &Vector3<f64>, acc_m_s2: &Vector3<f64>, mag_ut: Option<&Vector3<f64>>, dt_s: f64) {
-        self.diag.samples += 1;
+impl PaperEstimator {
+    /// The magnetometer half of `update`: rejects a reading without a direction, feeds the
+    /// calibration, and returns the reading the attitude filter gets (calibrated once converged).
+    /// It does not depend on the attitude, so the batch path runs it a sample ahead.
+    #[inline(always)]
+    fn calibrate(&mut self, gyr_rad_s: &Vector3<f64>, mag_ut: Option<&Vector3<f64>>, dt_s: f64) -> Option<Vector3<f64>> {
         let mag_ut = match mag_ut {
-            Some(m) if m.iter().all(|v| v.is_finite()) && m.norm_squared() > 0.0 => Some(m),
+            Some(m) if m.iter().all(|v| v.is_finite()) && m.norm_squared() > 0.0 => m,
             Some(_) => {
                 self.diag.mag_rejected += 1;
-                None
+                return None;
             }
-            None => None,
+            None => return None,
         };
-        let mag_cal_ut = match (mag_ut, self.mag_cal.as_mut()) {
-            (Some(m), Some(cal)) => {
-                if !cal.update(m, gyr_rad_s, dt_s) {
-                    self.skipped_slow += 1;
-                }
-                Some(if cal.converged() { cal.calibrated(m) } else { *m })
-            }
-            (m, _) => m.copied(),
+        let Some(cal) = self.mag_cal.as_mut() else {
+            return Some(*mag_ut);
         };
+        if !cal.update(mag_ut, gyr_rad_s, dt_s) {
+            self.skipped_slow += 1;
+        }
+        Some(if cal.converged() { cal.calibrated(mag_ut) } else { *mag_ut })
+    }
+
+    /// The attitude half of `update`, given `calibrate`'s reading.
+    #[inline(always)]
+    fn filter(&mut self, gyr_rad_s: &Vector3<f64>, acc_m_s2: &Vector3<f64>, mag_cal_ut: Option<&Vector3<f64>>, dt_s: f64) {
+        self.diag.samples += 1;
         if !self.initialised {
-            if let Some(q0) = initial_orientation(acc_m_s2, mag_cal_ut.as_ref()) {
+            if let Some(q0) = initial_orientation(acc_m_s2, mag_cal_ut) {
                 self.attitude.reset(q0);
                 self.initialised = true;
             }
         }
-        let step = self.attitude.update(gyr_rad_s, acc_m_s2, mag_cal_ut.as_ref(), dt_s);
+        let step = self.attitude.update(gyr_rad_s, acc_m_s2, mag_cal_ut, dt_s);
         self.diag.acc_rejected += u64::from(!step.acc_used);
+    }
+
+    /// `run_batch` for this method: the same updates, with each sample's calibration done
+    /// while the previous sample's attitude is computed (the two chains of dependent operations
+    /// then overlap in the processor instead of following each other).
+    pub fn update_batch(&mut self, input: &BatchInput<'_>, q_out: &mut [[f64; 4]]) -> Result<(), OrientationError> {
+        let n = input.check(q_out.len())?;
+        let v = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
+        let dt = input.dt_s;
+        let calibrate = |e: &mut Self, i: usize| e.calibrate(&v(&input.gyr_rad_s[i]), input.mag_ut.map(|m| v(&m[i])).as_ref(), dt);
+        let mut next = if n > 0 { calibrate(self, 0) } else { None };
+        for i in 0..n {
+            let mag_cal_ut = next;
+            if i + 1 < n {
+                next = calibrate(self, i + 1);
+            }
+            self.filter(&v(&input.gyr_rad_s[i]), &v(&input.acc_m_s2[i]), mag_cal_ut.as_ref(), dt);
+            q_out[i] = quat_to_wxyz(&self.attitude.orientation());
+        }
+        Ok(())
+    }
+}
+
+impl OrientationEstimator for PaperEstimator {
+    #[inline]
+    fn update(&mut self, gyr_rad_s: &Vector3<f64>, acc_m_s2: &Vector3<f64>, mag_ut: Option<&Vector3<f64>>, dt_s: f64) {
+        let mag_cal_ut = self.calibrate(gyr_rad_s, mag_ut, dt_s);
+        self.filter(gyr_rad_s, acc_m_s2, mag_cal_ut.as_ref(), dt_s);
     }
 
     fn orientation(&self) -> UnitQuaternion<f64> {
