@@ -1,7 +1,10 @@
 """Orientation speed: ns per sample of hapsuit's batch and online paths against vqf (its C++ batch
 and its online update) and imufusion (x-io Fusion's C, online), on the same BROAD samples in one
 run, medians of repeated runs, ratios printed. Also reads criterion's estimates of the Rust-only
-benchmarks (bench/rust/benches/attitude.rs) if they were just run.
+benchmarks (bench/rust/benches/attitude.rs) if they were just run. Times are the thread's CPU
+time (``time.thread_time_ns``, criterion's too): on a machine shared with other jobs, time spent
+descheduled is not counted, so every row and ratio is a quiet machine's (within what other jobs
+cost through shared caches and cores). The machine's load is printed with them.
 
     .venv/bin/python bench/orientation.py [--trial NAME] [--repeat N]
 """
@@ -11,6 +14,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
 import statistics
 import time
 from pathlib import Path
@@ -31,9 +35,9 @@ def interleaved_medians(runs: dict[str, tuple], repeat: int) -> dict[str, float]
     times: dict[str, list[float]] = {label: [] for label in runs}
     for _ in range(repeat):
         for label, (run, n) in runs.items():
-            t0 = time.perf_counter_ns()
+            t0 = time.thread_time_ns()
             run()
-            times[label].append((time.perf_counter_ns() - t0) / n)
+            times[label].append((time.thread_time_ns() - t0) / n)
     return {label: statistics.median(t) for label, t in times.items()}
 
 
@@ -108,7 +112,8 @@ def main() -> int:
             rows[label] = ns
 
     print(f"BROAD {trial.name}: {n} samples at {rate:.1f} Hz; online paths on the first {m}; "
-          f"median of {args.repeat} interleaved runs (criterion's: its own run, just before)")
+          f"median of {args.repeat} interleaved runs (criterion's: its own run, just before); "
+          f"thread CPU time; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
     width = max(len(k) for k in rows)
     for label, ns in rows.items():
         print(f"  {label:<{width}}  {ns:9.1f} ns/sample")

@@ -2,9 +2,13 @@
 //! calibration alone (eqs. (9)–(15)), and of the whole paper method through the batch path, on
 //! one synthetic minute of a turning sensor at BROAD's rate (the same samples for all three).
 //! `make bench` runs this; bench/orientation.py reads criterion's estimates and prints ns per
-//! sample against the goal (attitude filter ≤ 60 ns per update).
+//! sample against the goal (attitude filter ≤ 60 ns per update). Times are the thread's CPU time
+//! (`common/cpu_time.rs`), so a machine shared with other jobs gives a quiet machine's figures.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+#[path = "common/cpu_time.rs"]
+mod cpu_time;
+use cpu_time::ThreadCpuTime;
 use hapsuit_core::attitude::{PaperAttitude, PaperAttitudeParams};
 use hapsuit_core::magcal::{HardIronKalman, MagCalParams};
 use hapsuit_core::orientation::{build, BatchInput, Method, Params};
@@ -34,7 +38,7 @@ fn samples(n: usize) -> (Vec<[f64; 3]>, Vec<[f64; 3]>, Vec<[f64; 3]>) {
     (g, a, m)
 }
 
-fn benches(c: &mut Criterion) {
+fn benches(c: &mut Criterion<ThreadCpuTime>) {
     let n = SAMPLES;
     let (gyr, acc, mag) = samples(n);
     let dt = 1.0 / RATE_HZ;
@@ -85,7 +89,7 @@ fn benches(c: &mut Criterion) {
 
 criterion_group! {
     name = attitude;
-    config = Criterion::default().sample_size(20).warm_up_time(std::time::Duration::from_secs(1))
+    config = Criterion::default().with_measurement(ThreadCpuTime).sample_size(20).warm_up_time(std::time::Duration::from_secs(1))
         .measurement_time(std::time::Duration::from_secs(4));
     targets = benches
 }

@@ -106,11 +106,12 @@ impl PaperAttitude {
         dt_s: f64,
     ) -> AttitudeStep {
         let q = self.q;
-        // Eqs. (1)–(2): q̇_ω = ½ q ⊗ (0, ω), integrated over one step: q_ω = q + q̇_ω·Δt.
-        let q_dot_dt = pure_product(&q, gyr_rad_s);
+        // Eqs. (1)–(2): q̇_ω = ½ q ⊗ (0, ω), integrated over one step: q_ω = q + q̇_ω·Δt
+        // (`q_omega_rate` = q ⊗ (0, ω) = 2·q̇_ω).
+        let q_omega_rate = pure_product(&q, gyr_rad_s);
         let Some(a) = normalized(acc) else {
             // No direction to correct toward: the step is the gyroscope's alone.
-            self.q = unit(q + q_dot_dt * (0.5 * dt_s));
+            self.q = unit(q + q_omega_rate * (0.5 * dt_s));
             return AttitudeStep::default();
         };
         let m = mag.and_then(normalized);
@@ -124,7 +125,7 @@ impl PaperAttitude {
         // The same quaternion as blending q_∇ and q_ω literally (to rounding), with one division
         // instead of two, and ‖w‖ from sums that are ready before ‖g‖ is, on the chain of
         // dependent operations from one sample's estimate to the next.
-        let b = q + q_dot_dt * ((1.0 - self.gamma) * 0.5 * dt_s);
+        let b = q + q_omega_rate * ((1.0 - self.gamma) * 0.5 * dt_s);
         self.q = if g_norm2 > 0.0 {
             let gamma_mu = self.gamma * self.half_omega_max_rad_s * dt_s;
             let g_norm = g_norm2.sqrt();
@@ -153,11 +154,12 @@ fn pure_product(q: &Quaternion<f64>, w: &Vector3<f64>) -> Quaternion<f64> {
     )
 }
 
-/// The direction of `v`, or `None` for a zero or non-finite reading (one division, not three).
+/// The direction of `v`, or `None` for a zero or non-finite reading (one division, not three;
+/// `n2 < ∞` is false for NaN and ∞ alike, two comparisons instead of `is_finite`'s bit tests).
 #[inline(always)]
 fn normalized(v: &Vector3<f64>) -> Option<Vector3<f64>> {
     let n2 = v.norm_squared();
-    (n2 > 0.0 && n2.is_finite()).then(|| v * (1.0 / n2.sqrt()))
+    (n2 > 0.0 && n2 < f64::INFINITY).then(|| v * (1.0 / n2.sqrt()))
 }
 
 /// `q` scaled to unit length (one division, not four).
