@@ -5,7 +5,8 @@
 use std::fmt::Write;
 
 use super::error::SessionError;
-use super::number::{parse_f64, write_fixed};
+use super::csv_table::CsvTable;
+use super::number::write_fixed;
 use crate::arm::segment::Side;
 
 pub const COLUMNS: [&str; 12] = ["t_us", "side", "wx", "wy", "wz", "q1", "q2", "q3", "q4", "q5", "q6", "q7"];
@@ -55,53 +56,25 @@ pub fn write_arms_csv(rows: &[ArmRow], extra_header: &[String], extra: &[f64]) -
 
 /// Parses `arms.csv` (or any file with its columns); `file` names it in errors.
 pub fn parse_arms_csv(bytes: &[u8], file: &str) -> Result<Vec<ArmRow>, SessionError> {
-    let text = std::str::from_utf8(bytes).map_err(|_| SessionError::new(file, None, None, "not UTF-8 text"))?;
-    let mut lines = text.split('\n');
-    let header: Vec<&str> = lines.next().unwrap_or("").trim_end_matches('\r').split(',').map(str::trim).collect();
-    let mut index = [0usize; 12];
-    for (k, col) in COLUMNS.iter().enumerate() {
-        index[k] = header.iter().position(|h| h == col).ok_or_else(|| {
-            SessionError::new(file, Some(1), Some(col), format!("missing from the header (expected {})", COLUMNS.join(",")))
-        })?;
-    }
-    let flags_at = header.iter().position(|h| *h == FLAGS_COLUMN);
+    let table = CsvTable::new(bytes, file, &COLUMNS)?;
+    let flags_at = table.optional_column(FLAGS_COLUMN);
     let mut rows = Vec::new();
-    let mut fields: Vec<&str> = Vec::with_capacity(header.len());
-    for (i, raw) in lines.enumerate() {
-        let line_no = i + 2;
-        let line = raw.trim_end_matches('\r');
-        if line.is_empty() {
-            continue;
-        }
-        fields.clear();
-        fields.extend(line.split(','));
-        if fields.len() != header.len() {
-            return Err(SessionError::new(file, Some(line_no), None, format!("expected {} fields, found {}", header.len(), fields.len())));
-        }
-        let num = |k: usize| -> Result<f64, SessionError> {
-            let f = fields[index[k]];
-            parse_f64(f).filter(|v| v.is_finite()).ok_or_else(|| {
-                SessionError::new(file, Some(line_no), Some(COLUMNS[k]), format!("expected a finite number, found \"{f}\""))
-            })
-        };
-        let t_us = fields[index[0]].parse::<i64>().map_err(|_| {
-            SessionError::new(file, Some(line_no), Some("t_us"), format!("expected an integer [µs], found \"{}\"", fields[index[0]]))
-        })?;
-        let side = Side::from_name(fields[index[1]]).ok_or_else(|| {
-            SessionError::new(file, Some(line_no), Some("side"), format!("expected left or right, found \"{}\"", fields[index[1]]))
-        })?;
+    table.for_each_row(|r| {
+        let t_us = r.parsed::<i64>(0, "an integer [µs]")?;
+        let side = Side::from_name(r.get(1)).ok_or_else(|| r.error("side", format!("expected left or right, found \"{}\"", r.get(1))))?;
         let mut q_rad = [0.0; 7];
         for (j, q) in q_rad.iter_mut().enumerate() {
-            *q = num(5 + j)?;
+            *q = r.finite(5 + j)?;
         }
         let flags = match flags_at {
-            Some(k) => fields[k].parse::<u32>().map_err(|_| {
-                SessionError::new(file, Some(line_no), Some(FLAGS_COLUMN), format!("expected a non-negative integer, found \"{}\"", fields[k]))
+            Some(at) => r.at(at).parse::<u32>().map_err(|_| {
+                r.error(FLAGS_COLUMN, format!("expected a non-negative integer, found \"{}\"", r.at(at)))
             })?,
             None => 0,
         };
-        rows.push(ArmRow { t_us, side, wrist_torso_m: [num(2)?, num(3)?, num(4)?], q_rad, flags });
-    }
+        rows.push(ArmRow { t_us, side, wrist_torso_m: [r.finite(2)?, r.finite(3)?, r.finite(4)?], q_rad, flags });
+        Ok(())
+    })?;
     Ok(rows)
 }
 

@@ -5,7 +5,8 @@
 use std::fmt::Write;
 
 use super::error::SessionError;
-use super::number::{parse_f64, write_fixed};
+use super::csv_table::{CsvRow, CsvTable};
+use super::number::write_fixed;
 use super::meta::SessionMeta;
 
 const FILE: &str = "imu.csv";
@@ -42,78 +43,43 @@ impl ImuSeries {
     }
 }
 
-fn parse_group(fields: &[&str], first: usize, line: usize) -> Result<[f64; 3], SessionError> {
-    let g = &fields[first..first + 3];
-    if g.iter().all(|f| f.is_empty()) {
+/// The three fields from column `first` on: a reading, or NaN in all three when all are empty.
+fn parse_group(r: &CsvRow<'_, '_, 11>, first: usize) -> Result<[f64; 3], SessionError> {
+    if (first..first + 3).all(|k| r.get(k).is_empty()) {
         return Ok([f64::NAN; 3]);
     }
     let mut out = [0.0; 3];
-    for k in 0..3 {
-        let col = COLUMNS[first + k];
-        if g[k].is_empty() {
-            return Err(SessionError::new(FILE, Some(line), Some(col), "empty, but the other fields of its group are not (a group of three is given whole or left empty)"));
+    for (j, v) in out.iter_mut().enumerate() {
+        let k = first + j;
+        if r.get(k).is_empty() {
+            return Err(r.error(COLUMNS[k], "empty, but the other fields of its group are not (a group of three is given whole or left empty)"));
         }
-        out[k] = parse_f64(g[k]).ok_or_else(|| {
-            SessionError::new(FILE, Some(line), Some(col), format!("expected a number, found \"{}\"", g[k]))
-        })?;
-        if !out[k].is_finite() {
-            return Err(SessionError::new(FILE, Some(line), Some(col), format!("expected a finite number, found \"{}\"", g[k])));
-        }
+        *v = r.finite(k)?;
     }
     Ok(out)
 }
 
 /// Parses `imu.csv` into one series per sensor of `meta`, in `meta.sensors`' order.
 pub fn parse_imu_csv(bytes: &[u8], meta: &SessionMeta) -> Result<Vec<ImuSeries>, SessionError> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = bytes[..e.valid_up_to()].iter().filter(|b| **b == b'\n').count() + 1;
-        SessionError::new(FILE, Some(line), None, "not UTF-8 text")
-    })?;
-    let mut lines = text.split('\n');
-    let header = lines.next().unwrap_or("").trim_end_matches('\r');
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
     // Columns are picked by name; the order of SPEC.md is the usual one.
-    let mut index = [0usize; 11];
-    for (k, col) in COLUMNS.iter().enumerate() {
-        index[k] = names.iter().position(|n| n == col).ok_or_else(|| {
-            SessionError::new(FILE, Some(1), Some(col), format!("missing from the header (expected {})", COLUMNS.join(",")))
-        })?;
-    }
+    let table = CsvTable::new(bytes, FILE, &COLUMNS)?;
     let mut out: Vec<ImuSeries> = meta.sensors.iter().map(|s| ImuSeries::new(&s.name)).collect();
-    let mut fields: Vec<&str> = Vec::with_capacity(16);
-    let mut ordered = [""; 11];
     let mut last_t = i64::MIN;
-    for (i, raw) in lines.enumerate() {
-        let line_no = i + 2;
-        let line = raw.trim_end_matches('\r');
-        if line.is_empty() {
-            continue;
-        }
-        fields.clear();
-        fields.extend(line.split(','));
-        if fields.len() != names.len() {
-            return Err(SessionError::new(FILE, Some(line_no), None, format!("expected {} fields, found {}", names.len(), fields.len())));
-        }
-        for k in 0..11 {
-            ordered[k] = fields[index[k]];
-        }
-        let t_us: i64 = ordered[0].parse().map_err(|_| {
-            SessionError::new(FILE, Some(line_no), Some("t_us"), format!("expected an integer [µs], found \"{}\"", ordered[0]))
-        })?;
+    table.for_each_row(|r| {
+        let t_us = r.parsed::<i64>(0, "an integer [µs]")?;
         if t_us < last_t {
-            return Err(SessionError::new(FILE, Some(line_no), Some("t_us"), format!("rows out of time order: {t_us} after {last_t}")));
+            return Err(r.error("t_us", format!("rows out of time order: {t_us} after {last_t}")));
         }
         last_t = t_us;
-        let sensor = ordered[1];
+        let sensor = r.get(1);
         let Some(s) = out.iter_mut().find(|s| s.name == sensor) else {
             let known: Vec<&str> = meta.sensors.iter().map(|s| s.name.as_str()).collect();
-            return Err(SessionError::new(FILE, Some(line_no), Some("sensor"), format!("unknown sensor \"{sensor}\" (session.toml lists {})", known.join(", "))));
+            return Err(r.error("sensor", format!("unknown sensor \"{sensor}\" (session.toml lists {})", known.join(", "))));
         };
-        let gyr = parse_group(&ordered, 2, line_no)?;
-        let acc = parse_group(&ordered, 5, line_no)?;
-        let mag = parse_group(&ordered, 8, line_no)?;
+        let (gyr, acc, mag) = (parse_group(r, 2)?, parse_group(r, 5)?, parse_group(r, 8)?);
         s.push(t_us, gyr, acc, mag);
-    }
+        Ok(())
+    })?;
     Ok(out)
 }
 

@@ -3,6 +3,7 @@
 //! the caller's (it writes to a temporary file and renames, so nothing is half-written).
 
 pub mod arms_csv;
+pub mod csv_table;
 pub mod device;
 pub mod error;
 pub mod imu_csv;
