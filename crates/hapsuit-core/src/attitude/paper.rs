@@ -130,8 +130,10 @@ impl PaperAttitude {
             let gamma_mu = self.gamma * self.half_omega_max_rad_s * dt_s;
             let g_norm = g_norm2.sqrt();
             let w = b * g_norm - g * gamma_mu;
-            let w_norm2 = g_norm2 * (b.norm_squared() + gamma_mu * gamma_mu) - 2.0 * gamma_mu * g_norm * b.dot(&g);
-            w * (1.0 / w_norm2.sqrt())
+            // Products grouped so that ‖g‖ meets one multiplication on its way to ‖w‖, and ‖w‖
+            // one division per component.
+            let w_norm2 = g_norm2 * (b.norm_squared() + gamma_mu * gamma_mu) - g_norm * (2.0 * gamma_mu * b.dot(&g));
+            w / w_norm2.sqrt()
         } else {
             // At the objective's minimum q_∇ = q: the blend is b.
             unit(b)
