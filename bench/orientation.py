@@ -26,6 +26,7 @@ from hapsuit import broad
 
 ROOT = Path(__file__).resolve().parent.parent
 CRITERION_SAMPLES = 17_142  # SAMPLES in bench/rust/benches/attitude.rs
+SENSORS = 7  # SENSORS there
 GOALS = "goals: attitude filter ≤ 60 ns/update; estimate_orientation ≥ 4× faster than vqf's batch; online update from Python < 1 µs"
 
 
@@ -41,11 +42,11 @@ def interleaved_medians(runs: dict[str, tuple], repeat: int) -> dict[str, float]
     return {label: statistics.median(t) for label, t in times.items()}
 
 
-def criterion_ns(name: str) -> float | None:
+def criterion_ns(name: str, updates_per_sample: int = 1) -> float | None:
     f = ROOT / "target" / "criterion" / "orientation" / name / "new" / "estimates.json"
     if not f.exists():
         return None
-    return json.loads(f.read_text())["median"]["point_estimate"] / CRITERION_SAMPLES
+    return json.loads(f.read_text())["median"]["point_estimate"] / (CRITERION_SAMPLES * updates_per_sample)
 
 
 def main() -> int:
@@ -104,10 +105,12 @@ def main() -> int:
         runs["imufusion: Ahrs.update (online, numpy rows)"] = (online_fusion, m)
     rows = interleaved_medians(runs, args.repeat)
 
-    for label, name in (("Rust: paper attitude filter alone (criterion)", "paper_attitude_filter"),
-                        ("Rust: hard-iron calibration alone (criterion)", "hard_iron_calibration"),
-                        ("Rust: paper method batch (criterion)", "paper_method_batch")):
-        ns = criterion_ns(name)
+    for label, name, per in (("Rust: paper attitude filter alone (criterion)", "paper_attitude_filter", 1),
+                             ("Rust: paper attitude filter, 7 sensors side by side, per update (criterion)",
+                              "paper_attitude_filter_7_sensors", SENSORS),
+                             ("Rust: hard-iron calibration alone (criterion)", "hard_iron_calibration", 1),
+                             ("Rust: paper method batch (criterion)", "paper_method_batch", 1)):
+        ns = criterion_ns(name, per)
         if ns is not None:
             rows[label] = ns
 
@@ -129,6 +132,9 @@ def main() -> int:
     att = rows.get("Rust: paper attitude filter alone (criterion)")
     if att is not None:
         print(f"  paper attitude filter alone:                     {att:6.1f} ns  (goal ≤ 60)")
+    side = rows.get("Rust: paper attitude filter, 7 sensors side by side, per update (criterion)")
+    if side is not None:
+        print(f"  paper attitude filter, 7 side by side, per update: {side:5.1f} ns")
     return 0
 
 

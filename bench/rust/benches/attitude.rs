@@ -1,4 +1,5 @@
-//! Criterion: ns per sample of the paper's attitude filter alone (eqs. (1)–(6)), of the hard-iron
+//! Criterion: ns per sample of the paper's attitude filter alone (eqs. (1)–(6)), alone and seven of
+//! them side by side (per update), of the hard-iron
 //! calibration alone (eqs. (9)–(15)), and of the whole paper method through the batch path, on
 //! one synthetic minute of a turning sensor at BROAD's rate (the same samples for all three).
 //! `make bench` runs this; bench/orientation.py reads criterion's estimates and prints ns per
@@ -18,6 +19,8 @@ use std::hint::black_box;
 const RATE_HZ: f64 = 285.714;
 /// One minute at BROAD's rate; bench/orientation.py divides criterion's times by this.
 const SAMPLES: usize = 17_142;
+/// The suit's IMUs, filtered side by side in `paper_attitude_filter_7_sensors`.
+const SENSORS: usize = 7;
 
 /// Gyroscope, accelerometer and magnetometer samples of a sensor turning about a wandering axis
 /// at 1–3 rad/s in a 45 µT field with a 20 µT hard-iron offset.
@@ -58,6 +61,27 @@ fn benches(c: &mut Criterion<ThreadCpuTime>) {
             BatchSize::SmallInput,
         )
     });
+
+    // The suit's seven sensors, each with its own filter, updated in turn at each sample (as the
+    // live pipeline does): independent chains of dependent operations, which the processor can
+    // overlap. Sensor k sees the stream from sample k·n/7 on (wrapping), so all differ.
+    group.throughput(Throughput::Elements((SENSORS * n) as u64));
+    group.bench_function("paper_attitude_filter_7_sensors", |b| {
+        b.iter_batched_ref(
+            || [(); SENSORS].map(|_| PaperAttitude::new(PaperAttitudeParams::default(), UnitQuaternion::identity())),
+            |filters| {
+                for i in 0..n {
+                    for (k, f) in filters.iter_mut().enumerate() {
+                        let j = (i + k * n / SENSORS) % n;
+                        f.update(&v(&gyr[j]), &v(&acc[j]), Some(&v(&mag[j])), dt);
+                    }
+                }
+                black_box(filters.iter().map(|f| f.orientation().w).sum::<f64>())
+            },
+            BatchSize::SmallInput,
+        )
+    });
+    group.throughput(Throughput::Elements(n as u64));
 
     group.bench_function("hard_iron_calibration", |b| {
         b.iter_batched_ref(
