@@ -96,8 +96,10 @@ impl PaperAttitude {
     }
 
     /// One sample, in the sensor frame: gyroscope [rad/s], accelerometer [any unit] and
-    /// magnetometer [any unit, hard-iron offset already removed], over `dt_s` [s].
-    #[inline]
+    /// magnetometer [any unit, hard-iron offset already removed], over `dt_s` [s]. Always inlined:
+    /// called once per sample in loops, where a call's argument passing through memory costs more
+    /// than a tenth of the update.
+    #[inline(always)]
     pub fn update(
         &mut self,
         gyr_rad_s: &Vector3<f64>,

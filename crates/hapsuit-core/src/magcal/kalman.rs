@@ -151,8 +151,9 @@ impl HardIronKalman {
     }
 
     /// One reading `mag_ut` [µT] with the gyroscope reading `gyr_rad_s` over `dt_s`. Returns
-    /// whether it updated the estimate (false below the rate threshold l, eq. (15)).
-    #[inline]
+    /// whether it updated the estimate (false below the rate threshold l, eq. (15)). Always
+    /// inlined, as the attitude filter's update is (it runs once per sample in loops).
+    #[inline(always)]
     pub fn update(&mut self, mag_ut: &Vector3<f64>, gyr_rad_s: &Vector3<f64>, dt_s: f64) -> bool {
         let y = mag_ut.norm_squared();
         if !self.started {

@@ -158,12 +158,12 @@ impl PaperEstimator {
         let n = input.check(q_out.len())?;
         let v = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
         let dt = input.dt_s;
-        let calibrate = |e: &mut Self, i: usize| e.calibrate(&v(&input.gyr_rad_s[i]), input.mag_ut.map(|m| v(&m[i])).as_ref(), dt);
-        let mut next = if n > 0 { calibrate(self, 0) } else { None };
+        let mag = |i: usize| input.mag_ut.map(|m| v(&m[i]));
+        let mut next = if n > 0 { self.calibrate(&v(&input.gyr_rad_s[0]), mag(0).as_ref(), dt) } else { None };
         for i in 0..n {
             let mag_cal_ut = next;
             if i + 1 < n {
-                next = calibrate(self, i + 1);
+                next = self.calibrate(&v(&input.gyr_rad_s[i + 1]), mag(i + 1).as_ref(), dt);
             }
             self.filter(&v(&input.gyr_rad_s[i]), &v(&input.acc_m_s2[i]), mag_cal_ut.as_ref(), dt);
             q_out[i] = quat_to_wxyz(&self.attitude.orientation());
