@@ -69,20 +69,12 @@ impl Default for MagCalParams {
     }
 }
 
-/// P's entries P_ij (i ≤ j) in `HardIronKalman::p`, row by row of the upper triangle: P is
-/// symmetric, so its 10 distinct entries are kept and updated, not 16.
-const P00: usize = 0;
-const P01: usize = 1;
-const P02: usize = 2;
-const P03: usize = 3;
-const P11: usize = 4;
-const P12: usize = 5;
-const P13: usize = 6;
-const P22: usize = 7;
-const P23: usize = 8;
-const P33: usize = 9;
-/// `p`'s index of P_ij, for any i, j.
-const P_INDEX: [[usize; 4]; 4] = [[P00, P01, P02, P03], [P01, P11, P12, P13], [P02, P12, P22, P23], [P03, P13, P23, P33]];
+/// Where P_ij is in `HardIronKalman::p`, which keeps P's upper triangle row by row (P00 P01 P02
+/// P03 P11 P12 P13 P22 P23 P33): P is symmetric, so its 10 distinct entries are kept and updated,
+/// not 16.
+const P_INDEX: [[usize; 4]; 4] = [[0, 1, 2, 3], [1, 4, 5, 6], [2, 5, 7, 8], [3, 6, 8, 9]];
+/// Where P_kk is in `HardIronKalman::p`.
+const P_DIAGONAL: [usize; 4] = [0, 4, 7, 9];
 
 /// The calibration's state: estimate x = (c, k), covariance P, counters.
 #[derive(Clone, Debug)]
@@ -90,7 +82,7 @@ pub struct HardIronKalman {
     params: MagCalParams,
     /// (c_x, c_y, c_z) [µT], k = ‖c‖² − R_B² [µT²].
     x: Vector4<f64>,
-    /// P's upper triangle, indexed by the `Pij` constants.
+    /// P's upper triangle, indexed through `P_INDEX`.
     p: [f64; 10],
     started: bool,
     /// `converged()` as of the last change of x or P (checked there, not per reading).
@@ -133,9 +125,9 @@ impl HardIronKalman {
         let t = self.params.converged_ut * self.params.converged_ut;
         // The field strength (a square root) only once the variances pass.
         self.started
-            && self.p[P00] < t
-            && self.p[P11] < t
-            && self.p[P22] < t
+            && self.p[P_DIAGONAL[0]] < t
+            && self.p[P_DIAGONAL[1]] < t
+            && self.p[P_DIAGONAL[2]] < t
             && (self.params.field_min_ut..=self.params.field_max_ut).contains(&self.field_strength_ut())
     }
 
@@ -178,12 +170,10 @@ impl HardIronKalman {
         // product column by column, a 4-vector dot product pairwise), the same to the bit.
         let (mx, my, mz) = (2.0 * mag_ut.x, 2.0 * mag_ut.y, 2.0 * mag_ut.z);
         let p = &mut self.p;
-        let ph = [
-            p[P00] * mx + p[P01] * my + p[P02] * mz - p[P03],
-            p[P01] * mx + p[P11] * my + p[P12] * mz - p[P13],
-            p[P02] * mx + p[P12] * my + p[P22] * mz - p[P23],
-            p[P03] * mx + p[P13] * my + p[P23] * mz - p[P33],
-        ];
+        let ph: [f64; 4] = std::array::from_fn(|i| {
+            let row = P_INDEX[i];
+            p[row[0]] * mx + p[row[1]] * my + p[row[2]] * mz - p[row[3]]
+        });
         let inv_s = 1.0 / ((mx * ph[0] + mz * ph[2]) + (my * ph[1] - ph[3]) + r);
         let x = &mut self.x;
         let gain = (y - ((mx * x[0] + mz * x[2]) + (my * x[1] - x[3]))) * inv_s;
@@ -207,17 +197,18 @@ impl HardIronKalman {
         let sk = 2.0 * y_ut2.sqrt() * sc + sc * sc;
         self.x = Vector4::new(0.0, 0.0, 0.0, -y_ut2);
         self.p = [0.0; 10];
-        (self.p[P00], self.p[P11], self.p[P22], self.p[P33]) = (sc * sc, sc * sc, sc * sc, sk * sk);
+        for (k, v) in P_DIAGONAL.into_iter().zip([sc * sc, sc * sc, sc * sc, sk * sk]) {
+            self.p[k] = v;
+        }
         self.started = true;
     }
 
     fn add_process_noise(&mut self, dt_s: f64) {
         let q = self.params.offset_walk_ut_sqrt_s * self.params.offset_walk_ut_sqrt_s * dt_s;
         let c2 = self.offset_ut().norm_squared();
-        self.p[P00] += q;
-        self.p[P11] += q;
-        self.p[P22] += q;
-        self.p[P33] += 4.0 * c2 * q;
+        for (k, v) in P_DIAGONAL.into_iter().zip([q, q, q, 4.0 * c2 * q]) {
+            self.p[k] += v;
+        }
         self.converged = self.check_converged();
     }
 }
