@@ -1,13 +1,16 @@
 //! Time per update of hapsuit's own orientation filter against the paper's, on the same 9-axis
-//! samples in one run (issue 8: at most 2× the paper's time). Prints the ratio.
+//! samples in one run (issue 8: at most 2× the paper's time). Prints the ratio. Times are the
+//! thread's CPU time (`common/cpu_time.rs`), so a machine shared with other jobs gives a quiet one's.
 //!
 //! The input: 20 s at BROAD's 285.714 Hz of a sensor turning about all axes at up to ~300 °/s,
 //! with gyroscope bias, accelerometer bursts and a hard-iron offset, so every branch runs.
 
 use std::hint::black_box;
-use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+#[path = "common/cpu_time.rs"]
+mod cpu_time;
+use cpu_time::{thread_cpu_ns, ThreadCpuTime};
 use hapsuit_core::orientation::{build, Method, OrientationEstimator, Params};
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -47,15 +50,15 @@ fn ns_per_update(input: &[Sample]) -> (f64, f64) {
     let (mut paper, mut ours) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..15 {
         for (m, best) in [(Method::Paper, &mut paper), (Method::Hapsuit, &mut ours)] {
-            let t0 = Instant::now();
+            let t0 = thread_cpu_ns();
             black_box(run(m, black_box(input)));
-            *best = best.min(t0.elapsed().as_nanos() as f64 / input.len() as f64);
+            *best = best.min((thread_cpu_ns() - t0) as f64 / input.len() as f64);
         }
     }
     (paper, ours)
 }
 
-fn bench(c: &mut Criterion) {
+fn bench(c: &mut Criterion<ThreadCpuTime>) {
     let input = samples();
     let mut g = c.benchmark_group("orientation update, 9-axis, 285.714 Hz");
     g.throughput(Throughput::Elements(input.len() as u64));
@@ -67,5 +70,9 @@ fn bench(c: &mut Criterion) {
     println!("time per update: paper {paper:.0} ns, hapsuit {ours:.0} ns; hapsuit/paper = {:.2}× (goal ≤ 2×)", ours / paper);
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    config = Criterion::default().with_measurement(ThreadCpuTime);
+    targets = bench
+}
 criterion_main!(benches);

@@ -10,7 +10,8 @@ pub struct ThreadCpuTime;
 /// Criterion's nanosecond formatting, borrowed from its wall-time measurement.
 static NS_FORMAT: WallTime = WallTime;
 
-fn thread_cpu_ns() -> u64 {
+/// The calling thread's CPU time [ns] since it started.
+pub fn thread_cpu_ns() -> u64 {
     let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
     // SAFETY: `ts` is a valid timespec to write to; the clock exists on every Linux.
     let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
