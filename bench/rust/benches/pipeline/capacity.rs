@@ -7,8 +7,8 @@
 //! A stage passes when no board (the suit's or the generator's) lost a packet — a gap in its
 //! sequence numbers or fewer accepted than sent — and the ticks kept their slots: at least 99 % of
 //! them ended before the next one was due (the machine's other work preempts the loop now and
-//! then, which a maximum would count). The search doubles the load until a stage fails, then
-//! bisects. A stage where the generator could not hold its rate (95 %) says nothing and ends
+//! then, which a maximum would count). The search doubles the load until a stage fails (twice:
+//! a failed stage is tried again, as a stall of the machine alone can fail one), then bisects. A stage where the generator could not hold its rate (95 %) says nothing and ends
 //! the search.
 
 use std::sync::mpsc;
@@ -103,13 +103,23 @@ pub fn stage(rig: &Rig, extra_equiv: usize, seconds: f64, nonce: u64, load_at: &
 /// stage and the largest passing extra load (None: not even `first` passed).
 pub fn search(rig: &Rig, first: usize, max_equiv: usize, seconds: f64, refine: usize, load_at: &Placement, mut on_stage: impl FnMut(&StageResult)) -> Result<(Vec<StageResult>, Option<usize>, bool), String> {
     let mut stages = Vec::new();
+    // A failed stage is tried once more (a stall of the machine alone can fail one): it fails
+    // when both tries do.
     let mut run = |n: usize, stages: &mut Vec<StageResult>| -> Result<StageResult, String> {
-        let r = stage(rig, n, seconds, stages.len() as u64 + 1, load_at)?;
-        on_stage(&r);
-        stages.push(r.clone());
-        // A failed stage may leave a backlog and unsynchronised clocks: let it drain.
-        std::thread::sleep(Duration::from_millis(if r.pass { 200 } else { 1500 }));
-        Ok(r)
+        let mut r = None;
+        for _ in 0..2 {
+            let t = stage(rig, n, seconds, stages.len() as u64 + 1, load_at)?;
+            on_stage(&t);
+            stages.push(t.clone());
+            // A failed stage may leave a backlog and unsynchronised clocks: let it drain.
+            std::thread::sleep(Duration::from_millis(if t.pass { 200 } else { 1500 }));
+            let done = t.pass || t.generator_limited;
+            r = Some(t);
+            if done {
+                break;
+            }
+        }
+        Ok(r.expect("tried"))
     };
     let (mut good, mut bad) = (None::<usize>, None::<usize>);
     let mut n = first;

@@ -37,7 +37,7 @@ struct Board {
 /// What a sending spell did.
 #[derive(Debug, Clone, Default)]
 pub struct SendReport {
-    /// Data packets sent, per board (in the order of the ids given).
+    /// Packets sent in the spell (data and Pongs), per board (in the order of the ids given).
     pub sent: Vec<(u8, u64)>,
     /// How far behind its schedule the generator fell at worst [µs] (it then catches up).
     pub max_behind_us: i64,
@@ -111,6 +111,7 @@ impl LoadGen {
             if let Payload::Ping(ping) = packet.payload {
                 let pong = Payload::Pong(Pong { ping_id: ping.ping_id, t_host_ping_us: packet.header.t_us, t_board_rx_us: now });
                 if let Ok(p) = b.link.outgoing(pong, now) {
+                    b.sent += 1;
                     self.send_packet(&p)?;
                 }
             }
@@ -170,6 +171,7 @@ impl LoadGen {
         let t0 = self.clock.now_us();
         let total = (duration.as_secs_f64() * 1e6 / spacing_us).floor() as u64;
         let mut report = SendReport::default();
+        let before: Vec<u64> = self.boards.iter().map(|b| b.sent).collect();
         let mut j = 0u64;
         while j < total {
             let now = self.clock.now_us();
@@ -195,7 +197,7 @@ impl LoadGen {
             }
         }
         report.elapsed_s = (self.clock.now_us() - t0) as f64 * 1e-6;
-        report.sent = self.boards.iter().map(|b| (b.id, b.sent)).collect();
+        report.sent = self.boards.iter().zip(before).map(|(b, s0)| (b.id, b.sent - s0)).collect();
         Ok(report)
     }
 }

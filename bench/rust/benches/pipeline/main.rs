@@ -70,10 +70,10 @@ fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Plac
     rig.wait_until(|| std::time::Instant::now() >= end)?;
     let cpu_load = rig.pipeline_cpu_s().zip(cpu0).map(|(c1, c0)| (c1 - c0) / wall0.elapsed().as_secs_f64());
     let after = rig.board_counts();
-    let floor = peer.join().map_err(|_| "the peer panicked".to_string())??;
     let stages = rig.pipeline.lock().unwrap().latency.summaries();
     let tick_to_command = rig.timing.tick_to_command.lock().unwrap().clone();
     let tick_end = rig.timing.tick_end.lock().unwrap().clone();
+    let floor = peer.join().map_err(|_| "the peer panicked".to_string())??;
     let boards = suit_boards()
         .into_iter()
         .map(|(id, name)| {

@@ -152,8 +152,9 @@ impl Summary {
         println!();
         println!("  capacity, one core (the pipeline thread pinned); {} s stages of extra IMU boards' packets on top of the suit's 9 boards.", self.stage_s);
         println!("  criterion: a stage passes when no board lost a packet (no sequence gap, as many accepted as sent) and at least");
-        println!("  99 % of the ticks ended before the next one was due (10 ms after their own schedule); doubling from 16 extra");
-        println!("  boards, then bisecting; a stage where the generator could not hold 95 % of its rate ends the search (marked ?).");
+        println!("  99 % of the ticks ended before the next one was due (10 ms after their own schedule); a failed stage is tried");
+        println!("  again and fails when both tries do; doubling from 16 extra boards, then bisecting; a stage where the generator");
+        println!("  could not hold 95 % of its rate ends the search (marked ?).");
         println!("  extra boards are authenticated, decoded, sequenced and counted like the suit's; only the 7 segments' boards are filtered.");
         for (k, r) in runs.iter().enumerate() {
             let stages: Vec<String> = r.cap_stages.iter().map(|s| format!("{}{}", s.extra_equiv, if s.generator_limited { "?" } else if s.pass { "✓" } else { "✗" })).collect();
@@ -165,7 +166,8 @@ impl Summary {
                 if r.capacity_generator_limited { " (at least: the generator fell behind before the pipeline failed)" } else { "" }
             );
         }
-        let caps: Vec<f64> = runs.iter().filter_map(|r| r.capacity.map(|c| (c + 7) as f64)).collect();
+        // A run where not even the first stage passed counts as the suit's 7 alone.
+        let caps: Vec<f64> = runs.iter().map(|r| (r.capacity.unwrap_or(0) + 7) as f64).collect();
         if !caps.is_empty() {
             let m = median(caps);
             println!(
