@@ -20,6 +20,8 @@ mod teleop;
 // --- live system ---
 mod proto;
 mod pipeline;
+mod replay;
+mod py_backend;
 mod runtime;
 mod sim_suit;
 
@@ -41,6 +43,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- live system ---
     proto::register(m)?;
     pipeline::register(m)?;
+    replay::register(m)?;
     runtime::register(m)?;
     sim_suit::register(m)?;
 
