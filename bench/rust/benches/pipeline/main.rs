@@ -64,13 +64,17 @@ fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Plac
     let peer = std::thread::spawn(move || floor_peer(window_s, &p, &l));
     std::thread::sleep(Duration::from_secs(1));
     let before = rig.board_counts();
+    let held0 = rig.pipeline.lock().unwrap().view.hold_ticks;
     rig.reset_latency();
     let end = std::time::Instant::now() + Duration::from_secs_f64(window_s);
     let (cpu0, wall0) = (rig.pipeline_cpu_s(), std::time::Instant::now());
     rig.wait_until(|| std::time::Instant::now() >= end)?;
     let cpu_load = rig.pipeline_cpu_s().zip(cpu0).map(|(c1, c0)| (c1 - c0) / wall0.elapsed().as_secs_f64());
     let after = rig.board_counts();
-    let stages = rig.pipeline.lock().unwrap().latency.summaries();
+    let (stages, held_ticks) = {
+        let p = rig.pipeline.lock().unwrap();
+        (p.latency.summaries(), p.view.hold_ticks - held0)
+    };
     let tick_to_command = rig.timing.tick_to_command.lock().unwrap().clone();
     let tick_end = rig.timing.tick_end.lock().unwrap().clone();
     let floor = peer.join().map_err(|_| "the peer panicked".to_string())??;
@@ -92,7 +96,7 @@ fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Plac
         )
     })?;
     rig.stop()?;
-    Ok(Run { engaged_after_s, engaged, cpu_load, stages, tick_to_command, tick_end, boards, floor, cap_stages, capacity, capacity_generator_limited: limited })
+    Ok(Run { engaged_after_s, engaged, held_ticks, cpu_load, stages, tick_to_command, tick_end, boards, floor, cap_stages, capacity, capacity_generator_limited: limited })
 }
 
 /// The peer, placed as the pipeline, for `seconds` after a second's settling: the load generator

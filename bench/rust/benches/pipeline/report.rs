@@ -12,6 +12,9 @@ pub struct Run {
     pub engaged_after_s: f64,
     /// Arms engaged (left, right) in the latency window.
     pub engaged: [bool; 2],
+    /// Ticks of the latency window in which the robot held (stale data after a stall, or
+    /// awaiting the clutch after one): no body, mapping, CLIK or command in them.
+    pub held_ticks: u64,
     /// The pipeline thread's CPU time over real time in the latency window.
     pub cpu_load: Option<f64>,
     pub stages: Vec<StageSummary>,
@@ -134,6 +137,10 @@ impl Summary {
                 a.0 / compute.max(1.0)
             );
         }
+        println!(
+            "  ticks of the window in which the robot held (stale data after a stall of the machine), per run: {:?}",
+            runs.iter().map(|r| r.held_ticks).collect::<Vec<_>>()
+        );
         let cpu: Vec<f64> = runs.iter().filter_map(|r| r.cpu_load).collect();
         if !cpu.is_empty() {
             println!("  the pipeline thread's CPU use with the suit's 9 boards: {:.2} % of its core (median)", 100.0 * median(cpu));
