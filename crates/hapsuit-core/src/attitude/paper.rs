@@ -96,8 +96,10 @@ impl PaperAttitude {
     }
 
     /// One sample, in the sensor frame: gyroscope [rad/s], accelerometer [any unit] and
-    /// magnetometer [any unit, hard-iron offset already removed], over `dt_s` [s].
-    #[inline]
+    /// magnetometer [any unit, hard-iron offset already removed], over `dt_s` [s]. Always inlined:
+    /// called once per sample in loops, where a call's argument passing through memory costs more
+    /// than a tenth of the update.
+    #[inline(always)]
     pub fn update(
         &mut self,
         gyr_rad_s: &Vector3<f64>,
@@ -106,20 +108,38 @@ impl PaperAttitude {
         dt_s: f64,
     ) -> AttitudeStep {
         let q = self.q;
-        // Eqs. (1)–(2): q̇_ω = ½ q ⊗ (0, ω), integrated over one step: q_ω = q + q̇_ω·Δt.
-        let q_omega = q + pure_product(&q, gyr_rad_s) * (0.5 * dt_s);
+        // Eqs. (1)–(2): q̇_ω = ½ q ⊗ (0, ω), integrated over one step: q_ω = q + q̇_ω·Δt
+        // (`q_omega_rate` = q ⊗ (0, ω) = 2·q̇_ω).
+        let q_omega_rate = pure_product(&q, gyr_rad_s);
         let Some(a) = normalized(acc) else {
             // No direction to correct toward: the step is the gyroscope's alone.
-            self.q = unit(q_omega);
+            self.q = unit(q + q_omega_rate * (0.5 * dt_s));
             return AttitudeStep::default();
         };
         let m = mag.and_then(normalized);
-        // Eqs. (3)–(5): one step of length μ against the normalised gradient.
-        let grad = objective_gradient(&q, &a, m.as_ref());
-        let grad_norm = grad.norm();
-        let q_nabla = if grad_norm > 0.0 { q - grad * (self.half_omega_max_rad_s * dt_s / grad_norm) } else { q };
-        // Eq. (6): the blend, renormalised.
-        self.q = unit(q_nabla * self.gamma + q_omega * (1.0 - self.gamma));
+        // Eqs. (3)–(5): the objective's gradient g; q_∇ = q − μ·g/‖g‖.
+        let g = objective_gradient(&q, &a, m.as_ref());
+        let g_norm2 = g.norm_squared();
+        // Eq. (6), q ∝ γ·q_∇ + (1 − γ)·q_ω, with q_∇ and q_ω substituted:
+        //   γ·q_∇ + (1 − γ)·q_ω = b − γμ·g/‖g‖,   b = q + (1 − γ)·½Δt·q ⊗ (0, ω),
+        // and, since the renormalisation removes any positive factor, scaled by ‖g‖:
+        //   q = w/‖w‖,   w = ‖g‖·b − γμ·g,   ‖w‖² = ‖g‖²·(‖b‖² + (γμ)²) − 2γμ·‖g‖·(b·g).
+        // The same quaternion as blending q_∇ and q_ω literally (to rounding), with one division
+        // instead of two, and ‖w‖ from sums that are ready before ‖g‖ is, on the chain of
+        // dependent operations from one sample's estimate to the next.
+        let b = q + q_omega_rate * ((1.0 - self.gamma) * 0.5 * dt_s);
+        self.q = if g_norm2 > 0.0 {
+            let gamma_mu = self.gamma * self.half_omega_max_rad_s * dt_s;
+            let g_norm = g_norm2.sqrt();
+            let w = b * g_norm - g * gamma_mu;
+            // Products grouped so that ‖g‖ meets one multiplication on its way to ‖w‖, and ‖w‖
+            // one division per component.
+            let w_norm2 = g_norm2 * (b.norm_squared() + gamma_mu * gamma_mu) - g_norm * (2.0 * gamma_mu * b.dot(&g));
+            w / w_norm2.sqrt()
+        } else {
+            // At the objective's minimum q_∇ = q: the blend is b.
+            unit(b)
+        };
         AttitudeStep { acc_used: true, mag_used: m.is_some() }
     }
 }
@@ -138,11 +158,12 @@ fn pure_product(q: &Quaternion<f64>, w: &Vector3<f64>) -> Quaternion<f64> {
     )
 }
 
-/// The direction of `v`, or `None` for a zero or non-finite reading (one division, not three).
+/// The direction of `v`, or `None` for a zero or non-finite reading (one division, not three;
+/// `n2 < ∞` is false for NaN and ∞ alike, two comparisons instead of `is_finite`'s bit tests).
 #[inline(always)]
 fn normalized(v: &Vector3<f64>) -> Option<Vector3<f64>> {
     let n2 = v.norm_squared();
-    (n2 > 0.0 && n2.is_finite()).then(|| v * (1.0 / n2.sqrt()))
+    (n2 > 0.0 && n2 < f64::INFINITY).then(|| v * (1.0 / n2.sqrt()))
 }
 
 /// `q` scaled to unit length (one division, not four).
