@@ -183,3 +183,28 @@ impl RecordedInputs {
         Ok(Self { run, start_us, urdf, inputs, robot, joint_names, ticks_cut })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::record::exact_calibration_json;
+    use hapsuit_core::arm::segment::Link;
+    use hapsuit_core::arm::Side;
+    use nalgebra::Vector3;
+
+    #[test]
+    fn a_loaded_calibration_reads_back_bit_for_bit_and_a_bad_one_says_where() {
+        // w < 0 and an order that is not alphabetical: both kept as held.
+        let q = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.3) * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 3.0);
+        let q = UnitQuaternion::new_unchecked(-q.into_inner());
+        assert!(q.w < 0.0);
+        let residual = SensorResidual { segment: Segment::Arm(Side::Left, Link::Hand), pose_deg: [0.1, 1.0 / 3.0, 2.5], leave_one_out_deg: [0.7, 0.2, 1e-7] };
+        let c = Calibration { heading_rad: 0.1 + 0.2, mountings: vec![(Segment::Torso, q), (Segment::Arm(Side::Left, Link::Hand), UnitQuaternion::identity())], residuals: vec![residual] };
+        let event = serde_json::json!({"event": "load_calibration", "calibration": exact_calibration_json(&c)}).to_string();
+        assert_eq!(command(&event, 5), Ok((5, Command::LoadCalibration(c))));
+        let e = command(r#"{"event": "load_calibration", "calibration": {"heading_rad": 0, "mountings": [["torso", [1, 0, 0]]], "residuals": []}}"#, 5);
+        assert_eq!(e, Err("load_calibration: calibration: mountings[0]: expected [segment, [w, x, y, z]]".into()));
+        assert_eq!(command(r#"{"event": "quick_n"}"#, 5), Err("quick_n: field t_us: expected an integer".into()));
+        assert_eq!(command(r#"{"event": "quick_n", "t_us": 9}"#, 5), Ok((9, Command::QuickN)));
+    }
+}
