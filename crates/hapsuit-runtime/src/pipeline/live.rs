@@ -174,7 +174,8 @@ pub struct Pipeline {
     /// The link session each sensor's samples came in.
     session: [u32; 7],
     estop: bool,
-    clutch_down: bool,
+    /// Per board id: its clutch input is down (each board reports only its own input).
+    clutch_down: [bool; 256],
     clutch_pressed: bool,
     holding: bool,
     ever_engaged: bool,
@@ -217,7 +218,7 @@ impl Pipeline {
             arrival_us: [i64::MIN; 7],
             session: [0; 7],
             estop: false,
-            clutch_down: false,
+            clutch_down: [false; 256],
             clutch_pressed: false,
             holding: false,
             ever_engaged: false,
@@ -308,10 +309,10 @@ impl Pipeline {
                 }
                 Payload::Heartbeat(hb) => {
                     let down = hb.inputs & INPUT_CLUTCH != 0;
-                    if down && !self.clutch_down {
+                    if down && !self.clutch_down[usize::from(*board_id)] {
                         self.clutch_pressed = true;
                     }
-                    self.clutch_down = down;
+                    self.clutch_down[usize::from(*board_id)] = down;
                 }
                 _ => {}
             }

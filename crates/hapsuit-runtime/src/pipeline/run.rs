@@ -46,6 +46,11 @@ pub fn run_loop(
                 pipeline.lock().expect("pipeline lock").datagram(&buf[..a.len], a.from, a.arrival_us)?;
             }
         }
+        // After a stall (the loop behind the clock) the ticks catch up at once: what arrived
+        // meanwhile comes first, or the sensors would look stale to every catching-up tick.
+        while let Some(a) = udp.try_recv(&mut buf)? {
+            pipeline.lock().expect("pipeline lock").datagram(&buf[..a.len], a.from, a.arrival_us)?;
+        }
         let mut p = pipeline.lock().expect("pipeline lock");
         p.tick(next_us)?;
         for out in p.receiver.take_outgoing() {

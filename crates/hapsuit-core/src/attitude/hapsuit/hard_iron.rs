@@ -13,7 +13,17 @@
 //! I − M̄ᵀM̄ measures how much the sensor has turned (0: one orientation only, 1: all of them);
 //! where it is small, b is not observable and a prior decides (below).
 //!
-//! Two modes, with priors of weight ε (in units of the data's mean):
+//! Three modes, with priors of weight ε (in units of the data's mean):
+//! - **first learning** (from power-on until an offset is accepted): nothing is known yet, so b
+//!   and h are both free (no prior), and the fit is accepted once it explains its data and the
+//!   sensor has turned enough (`hard_iron_excitation_min`) about some axis: the middle eigenvalue
+//!   of I − M̄ᵀM̄. Its smallest may stay small (a torso turns round and bends, but never tips
+//!   over): that is the direction u of the sensor that kept to one inertial direction v, and an
+//!   offset error δ along u only adds the constant R·δu ≈ δv to h, which the fit absorbs, so it
+//!   does not turn the heading.
+//!   Readings are tested against the model of the first reading with b = 0 meanwhile, so a large
+//!   offset shows as a disturbance; it must not start a relearning, which would hold h to that
+//!   wrong field (b = 0 is not a learned offset).
 //! - **tracking** (normal): h is free, b is held to its last learned offset with weight 1, so b
 //!   moves only where the sensor has turned, and h follows the slow drift of I. A fit is accepted
 //!   when its residual is small and the present sample fits the accepted model.
@@ -38,6 +48,9 @@ const FIELD_PRIOR_WEIGHT: f64 = 100.0;
 /// worth of readings from all orientations, so the offset moves only when the data clearly say
 /// so (a weaker prior let b absorb the inertial frame's drift and the room's field gradients).
 const OFFSET_PRIOR_WEIGHT: f64 = 1.0;
+/// Prior weight holding b to zero during the first learning: only a regularisation, so the
+/// solve stays defined before the sensor has turned (the fit is not accepted then anyway).
+const FIRST_OFFSET_PRIOR_WEIGHT: f64 = 1e-3;
 
 /// The fit's running sums (module docs).
 #[derive(Clone, Debug)]
@@ -65,10 +78,16 @@ pub struct HardIron {
     field_prior_inertial_ut: Vector3<f64>,
     field_inertial_ut: Vector3<f64>,
     started: bool,
+    /// Still in the first learning (b and h free): until the sensor has turned about all axes.
+    first: bool,
+    /// An offset has been accepted since power-on.
+    learned: bool,
     relearning: bool,
     disturbed_s: f64,
     since_solve_s: f64,
     excitation: f64,
+    /// The last fit's middle eigenvalue of I − M̄ᵀM̄ (how much the sensor has turned about some axis).
+    turned: f64,
     fit_rms_ut: f64,
     fit_consistent: bool,
     enabled: bool,
@@ -89,10 +108,13 @@ impl HardIron {
             field_prior_inertial_ut: Vector3::zeros(),
             field_inertial_ut: Vector3::zeros(),
             started: false,
+            first: true,
+            learned: false,
             relearning: false,
             disturbed_s: 0.0,
             since_solve_s: 0.0,
             excitation: 0.0,
+            turned: 0.0,
             fit_rms_ut: 0.0,
             fit_consistent: true,
             enabled: p.hard_iron_enabled,
@@ -111,6 +133,11 @@ impl HardIron {
     /// The accepted field model h [µT] in the inertial frame.
     pub fn field_inertial_ut(&self) -> &Vector3<f64> {
         &self.field_inertial_ut
+    }
+
+    /// Whether the first offset since power-on has been accepted.
+    pub fn learned(&self) -> bool {
+        self.learned
     }
 
     /// Whether a detected change is being learned (h held, b refitted).
@@ -151,7 +178,7 @@ impl HardIron {
         self.disturbed_s = if disturbed { self.disturbed_s + dt_s } else { 0.0 };
         // While relearning, a fit that still explains its data is kept: the disturbance it learns
         // is the one that started it.
-        if self.disturbed_s >= self.relearn_s && !(self.relearning && self.fit_consistent) {
+        if !self.first && self.disturbed_s >= self.relearn_s && !(self.relearning && self.fit_consistent) {
             self.start_relearning();
         }
         self.since_solve_s += dt_s;
@@ -177,8 +204,12 @@ impl HardIron {
         let inv_w = 1.0 / s.w;
         let (m, u, v, q) = (s.m * inv_w, s.u * inv_w, s.v * inv_w, s.q * inv_w);
         let mtm = m.transpose() * m;
-        self.excitation = smallest_eigenvalue(&(Matrix3::identity() - mtm)).max(0.0);
-        let (eps_b, eps_h) = if self.relearning {
+        let [smallest, middle, _] = eigenvalues_ascending(&(Matrix3::identity() - mtm));
+        self.excitation = smallest.max(0.0);
+        self.turned = middle.max(0.0);
+        let (eps_b, eps_h) = if self.first {
+            (FIRST_OFFSET_PRIOR_WEIGHT, 0.0)
+        } else if self.relearning {
             (1.0 / FIELD_PRIOR_WEIGHT, FIELD_PRIOR_WEIGHT)
         } else {
             (OFFSET_PRIOR_WEIGHT, 0.0)
@@ -201,7 +232,9 @@ impl HardIron {
         self.fit_rms_ut = ms.max(0.0).sqrt();
         let consistent = self.fit_rms_ut <= self.residual_max * h.norm();
         self.fit_consistent = consistent;
-        let accept = if self.relearning {
+        let accept = if self.first {
+            consistent && self.turned >= self.excitation_min && s.w * dt_s >= self.relearn_s
+        } else if self.relearning {
             consistent && s.w * dt_s >= self.relearn_s
         } else {
             consistent && self.disturbed_s == 0.0
@@ -210,7 +243,11 @@ impl HardIron {
             self.offset_ut = b;
             self.field_inertial_ut = h;
             self.residual_max_sq_ut2 = (self.residual_max * self.residual_max) * h.norm_squared();
-            if self.relearning && self.excitation >= self.excitation_min {
+            self.learned = true;
+            if self.first && self.excitation >= self.excitation_min {
+                self.first = false;
+                self.offset_prior_ut = b;
+            } else if self.relearning && self.excitation >= self.excitation_min {
                 self.relearning = false;
                 self.offset_prior_ut = b;
             }
@@ -218,20 +255,22 @@ impl HardIron {
     }
 }
 
-/// The smallest eigenvalue of a symmetric 3×3 matrix, in closed form (the trigonometric solution
-/// of the characteristic cubic).
-fn smallest_eigenvalue(a: &Matrix3<f64>) -> f64 {
+/// The eigenvalues of a symmetric 3×3 matrix, smallest first, in closed form (the trigonometric
+/// solution of the characteristic cubic).
+fn eigenvalues_ascending(a: &Matrix3<f64>) -> [f64; 3] {
     let p1 = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
     let tr = a.trace() / 3.0;
     let p2 = (a[(0, 0)] - tr).powi(2) + (a[(1, 1)] - tr).powi(2) + (a[(2, 2)] - tr).powi(2) + 2.0 * p1;
     if p2 <= 1e-30 {
-        return tr;
+        return [tr; 3];
     }
     let p = (p2 / 6.0).sqrt();
     let b = (a - Matrix3::identity() * tr) / p;
     let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
     let phi = r.acos() / 3.0;
-    tr + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos()
+    let largest = tr + 2.0 * p * phi.cos();
+    let smallest = tr + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    [smallest, 3.0 * tr - largest - smallest, largest]
 }
 
 #[cfg(test)]
@@ -240,10 +279,13 @@ mod tests {
     use nalgebra::UnitQuaternion;
 
     #[test]
-    fn smallest_eigenvalue_matches_a_known_spectrum() {
+    fn eigenvalues_match_a_known_spectrum() {
         let r = UnitQuaternion::from_euler_angles(0.3, -0.7, 1.1).to_rotation_matrix().into_inner();
         let a = r * Matrix3::from_diagonal(&Vector3::new(0.2, 0.9, 0.55)) * r.transpose();
-        assert!((smallest_eigenvalue(&a) - 0.2).abs() < 1e-12);
-        assert!((smallest_eigenvalue(&Matrix3::identity()) - 1.0).abs() < 1e-15);
+        let e = eigenvalues_ascending(&a);
+        for (got, want) in e.iter().zip([0.2, 0.55, 0.9]) {
+            assert!((got - want).abs() < 1e-12, "{e:?}");
+        }
+        assert_eq!(eigenvalues_ascending(&Matrix3::identity()), [1.0; 3]);
     }
 }

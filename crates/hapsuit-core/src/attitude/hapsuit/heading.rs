@@ -28,6 +28,13 @@ impl Heading {
         &self.q_earth_tilt
     }
 
+    /// Averages the next readings afresh, as at the start: the magnetometer's calibration has
+    /// just been learned, so the heading found before it (from uncalibrated readings) is dropped
+    /// at once instead of decaying over `tau_mag_s`.
+    pub fn restart(&mut self) {
+        self.readings = 0.0;
+    }
+
     /// Feeds the calibrated field in T.
     #[inline]
     pub fn update(&mut self, mag_tilt_ut: &Vector3<f64>, dt_s: f64) {

@@ -178,7 +178,11 @@ impl OrientationEstimator for HapsuitFilter {
                 let dt_mag_s = self.since_mag_s;
                 self.since_mag_s = 0.0;
                 let r_inertial_sensor = self.q_inertial_sensor.to_rotation_matrix().into_inner();
+                let was_learned = self.hard_iron.learned();
                 let (mag_inertial_ut, disturbed) = self.hard_iron.update(&r_inertial_sensor, mag_ut, dt_mag_s);
+                if !was_learned && self.hard_iron.learned() {
+                    self.heading.restart();
+                }
                 mag_rejected = disturbed && p.mag_rejection_enabled;
                 if !mag_rejected {
                     let mag_tilt_ut = self.inclination.q_tilt_inertial() * mag_inertial_ut;

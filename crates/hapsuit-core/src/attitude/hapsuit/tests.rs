@@ -120,6 +120,30 @@ fn a_brief_field_disturbance_is_rejected_and_flagged() {
     assert!(open.orientation().angle_to(&q) > 1.0 * DEG);
 }
 
+/// The usual case: the offset is there from power-on (nothing was learned before it), large
+/// against the earth's field. The first learning finds it as the sensor turns, and the heading
+/// is right at once after (not after decaying over `tau_mag_s`).
+#[test]
+fn an_offset_present_from_power_on_is_learned_and_the_heading_follows() {
+    let magnet_ut = Vector3::new(-28.0, 17.0, 22.0);
+    let mut f = HapsuitFilter::default();
+    let mut worst_after_rad: f64 = 0.0;
+    let mut learned_at = None;
+    run(&mut f, UnitQuaternion::from_euler_angles(0.2, -0.1, 2.0), 40.0, 100.0, turning_rate, Vector3::zeros(), |_| magnet_ut, |t, f, q| {
+        if learned_at.is_none() && f.hard_iron().learned() {
+            learned_at = Some(t);
+        }
+        if t > 20.0 {
+            worst_after_rad = worst_after_rad.max(f.orientation().angle_to(q));
+        }
+    });
+    let at = learned_at.expect("never learned");
+    assert!(at < 15.0, "learned at {at} s");
+    let o = Vector3::from(hapsuit(&f).hard_iron_offset_ut.unwrap());
+    assert!((o - magnet_ut).norm() < 1.0, "offset {o}");
+    assert!(worst_after_rad < 1.0 * DEG, "worst error {} °", worst_after_rad / DEG);
+}
+
 #[test]
 fn a_magnet_attached_and_removed_is_learned_and_unlearned() {
     let magnet_ut = Vector3::new(30.0, -25.0, 15.0);
