@@ -1,7 +1,10 @@
 //! Gyroscope bias estimation, at rest and in motion.
 //!
 //! At rest the gyroscope reads its bias: the estimate follows the rest detector's low-passed rate
-//! with time constant `tau_bias_rest_s`.
+//! with time constant `tau_bias_rest_s`; its first rest samples are averaged instead (as the
+//! heading's first readings are), so the still phase at power-on gives the bias at once rather
+//! than a fraction of it (an unknown bias of 0.5 °/s would otherwise lag the heading by
+//! bias · `tau_mag_s`, several degrees).
 //!
 //! In motion a bias error e (sensor frame) makes the integrated orientation turn by e·Δt per step,
 //! which the inclination correction then undoes: a correction δθ (tilt frame) applied on the left
@@ -22,6 +25,8 @@ use super::params::HapsuitParams;
 pub struct GyroBias {
     bias_rad_s: Vector3<f64>,
     rest: Smoothing,
+    /// Rest samples taken so far (the averaging at first).
+    rest_samples: f64,
     tau_motion_s: f64,
     max_motion_rad_s: f64,
 }
@@ -31,6 +36,7 @@ impl GyroBias {
         Self {
             bias_rad_s: Vector3::zeros(),
             rest: Smoothing::new(p.tau_bias_rest_s),
+            rest_samples: 0.0,
             tau_motion_s: p.tau_bias_motion_s,
             max_motion_rad_s: p.bias_max_motion_rad_s,
         }
@@ -44,7 +50,8 @@ impl GyroBias {
     /// At rest: move towards the low-passed gyroscope rate.
     #[inline]
     pub fn update_at_rest(&mut self, gyr_lp_rad_s: &Vector3<f64>, dt_s: f64) {
-        let a = self.rest.alpha(dt_s);
+        self.rest_samples += 1.0;
+        let a = self.rest.alpha(dt_s).max(1.0 / self.rest_samples);
         self.bias_rad_s += (gyr_lp_rad_s - self.bias_rad_s) * a;
     }
 

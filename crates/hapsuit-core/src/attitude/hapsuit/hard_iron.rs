@@ -20,7 +20,7 @@
 //!   of I − M̄ᵀM̄. Its smallest may stay small (a torso turns round and bends, but never tips
 //!   over): that is the direction u of the sensor that kept to one inertial direction v, and an
 //!   offset error δ along u only adds the constant R·δu ≈ δv to h, which the fit absorbs, so it
-//!   does not turn the heading.
+//!   does not turn the heading. Of the fits, the best-turned so far is kept.
 //!   Readings are tested against the model of the first reading with b = 0 meanwhile, so a large
 //!   offset shows as a disturbance; it must not start a relearning, which would hold h to that
 //!   wrong field (b = 0 is not a learned offset).
@@ -88,6 +88,8 @@ pub struct HardIron {
     excitation: f64,
     /// The last fit's middle eigenvalue of I − M̄ᵀM̄ (how much the sensor has turned about some axis).
     turned: f64,
+    /// The largest `turned` of a fit accepted in the first learning.
+    best_turned: f64,
     fit_rms_ut: f64,
     fit_consistent: bool,
     enabled: bool,
@@ -115,6 +117,7 @@ impl HardIron {
             since_solve_s: 0.0,
             excitation: 0.0,
             turned: 0.0,
+            best_turned: 0.0,
             fit_rms_ut: 0.0,
             fit_consistent: true,
             enabled: p.hard_iron_enabled,
@@ -233,7 +236,11 @@ impl HardIron {
         let consistent = self.fit_rms_ut <= self.residual_max * h.norm();
         self.fit_consistent = consistent;
         let accept = if self.first {
-            consistent && self.turned >= self.excitation_min && s.w * dt_s >= self.relearn_s
+            // The best-turned fit so far: as the memory forgets the turns of a sensor that then
+            // keeps still, the fits lose b's observability and are not taken. Turned about all
+            // axes, the fit ends the first learning.
+            let turned = self.excitation >= self.excitation_min || self.turned >= self.excitation_min.max(self.best_turned);
+            consistent && turned && s.w * dt_s >= self.relearn_s
         } else if self.relearning {
             consistent && s.w * dt_s >= self.relearn_s
         } else {
@@ -244,6 +251,9 @@ impl HardIron {
             self.field_inertial_ut = h;
             self.residual_max_sq_ut2 = (self.residual_max * self.residual_max) * h.norm_squared();
             self.learned = true;
+            if self.first {
+                self.best_turned = self.turned;
+            }
             if self.first && self.excitation >= self.excitation_min {
                 self.first = false;
                 self.offset_prior_ut = b;
