@@ -191,6 +191,10 @@ impl PyLivePipeline {
         let d = PyDict::new(py);
         d.set_item("t_s", now as f64 * 1e-6)?;
         d.set_item("ticks", p.view.ticks)?;
+        // The newest tick's time, and each board's clock then (below): the simulation's truth is
+        // on the boards' clocks.
+        let tick_us = p.view.t_us;
+        d.set_item("tick_t_us", tick_us)?;
         d.set_item("hold", p.view.hold.map(|h| h.describe()))?;
         d.set_item("hold_ticks", p.view.hold_ticks)?;
         d.set_item("estop", p.estop())?;
@@ -211,6 +215,7 @@ impl PyLivePipeline {
             e.set_item("battery_v", s.battery_v)?;
             e.set_item("last_seen_s", s.last_seen_us.map(|t| t as f64 * 1e-6))?;
             e.set_item("clock_synced", b.clock.map().is_some())?;
+            e.set_item("board_us_at_tick", b.clock.map().map(|m| m.host_to_board_us(tick_us)))?;
             boards.append(e)?;
         }
         d.set_item("boards", boards)?;
