@@ -202,7 +202,13 @@ impl Pipeline {
         urdf_text: &str,
         backend: Box<dyn RobotBackend>,
     ) -> Result<Self, PipelineError> {
-        let est = build(params.method, &params.filter_params).map_err(PipelineError::Filter)?;
+        // Live, the suit has just been switched on: its magnetometers' offsets are unknown (and
+        // may be large), so hapsuit's filter learns them from power-on unless told otherwise.
+        let mut filter_params = params.filter_params.clone();
+        if params.method == Method::Hapsuit && !filter_params.iter().any(|(n, _)| n == "hard_iron_from_power_on") {
+            filter_params.set("hard_iron_from_power_on", true);
+        }
+        let est = build(params.method, &filter_params).map_err(PipelineError::Filter)?;
         let teleop = Teleop::baxter(urdf_text, &params.human, params.table_z_m, 1.0 / params.rate_hz)?;
         Ok(Self {
             robot_joint_names: [teleop.arms[0].model.joint_names().to_vec(), teleop.arms[1].model.joint_names().to_vec()],

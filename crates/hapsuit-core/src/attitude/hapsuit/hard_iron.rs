@@ -14,7 +14,8 @@
 //! where it is small, b is not observable and a prior decides (below).
 //!
 //! Three modes, with priors of weight ε (in units of the data's mean):
-//! - **first learning** (from power-on until an offset is accepted): nothing is known yet, so b
+//! - **first learning** (with `hard_iron_from_power_on`, from power-on until the sensor has turned
+//!   about all axes; otherwise the fit starts in tracking with b = 0): nothing is known yet, so b
 //!   and h are both free (no prior), and the fit is accepted once it explains its data and the
 //!   sensor has turned enough (`hard_iron_excitation_min`) about some axis: the middle eigenvalue
 //!   of I − M̄ᵀM̄. Its smallest may stay small (a torso turns round and bends, but never tips
@@ -80,7 +81,7 @@ pub struct HardIron {
     started: bool,
     /// Still in the first learning (b and h free): until the sensor has turned about all axes.
     first: bool,
-    /// An offset has been accepted since power-on.
+    /// The first learning has accepted an offset.
     learned: bool,
     relearning: bool,
     disturbed_s: f64,
@@ -110,7 +111,7 @@ impl HardIron {
             field_prior_inertial_ut: Vector3::zeros(),
             field_inertial_ut: Vector3::zeros(),
             started: false,
-            first: true,
+            first: p.hard_iron_from_power_on,
             learned: false,
             relearning: false,
             disturbed_s: 0.0,
@@ -138,7 +139,7 @@ impl HardIron {
         &self.field_inertial_ut
     }
 
-    /// Whether the first offset since power-on has been accepted.
+    /// Whether the first learning has accepted an offset.
     pub fn learned(&self) -> bool {
         self.learned
     }
@@ -250,8 +251,8 @@ impl HardIron {
             self.offset_ut = b;
             self.field_inertial_ut = h;
             self.residual_max_sq_ut2 = (self.residual_max * self.residual_max) * h.norm_squared();
-            self.learned = true;
             if self.first {
+                self.learned = true;
                 self.best_turned = self.turned;
             }
             if self.first && self.excitation >= self.excitation_min {

@@ -62,6 +62,11 @@ pub struct HapsuitParams {
 
     /// Switch: online hard-iron calibration (off: the magnetometer is taken as calibrated).
     pub hard_iron_enabled: bool,
+    /// Switch: learn the hard-iron offset freely from power-on (the first learning of
+    /// `hard_iron`: for magnetometers whose offset is unknown and may be large, as a suit's are
+    /// when it is switched on). Off: the readings are taken as calibrated until a lasting
+    /// disturbance starts a relearning (recorded data from calibrated magnetometers).
+    pub hard_iron_from_power_on: bool,
     /// Memory [s] of the hard-iron calibration: the forgetting time of its least-squares fit.
     /// Default 20 s.
     pub hard_iron_tau_s: f64,
@@ -93,6 +98,7 @@ impl HapsuitParams {
         mag_rejection_enabled: true,
         mag_residual_max: 0.2,
         hard_iron_enabled: true,
+        hard_iron_from_power_on: false,
         hard_iron_tau_s: 20.0,
         hard_iron_relearn_s: 2.0,
         hard_iron_excitation_min: 0.1,
@@ -140,6 +146,7 @@ impl ParamSet for HapsuitParams {
         info("mag_rejection_enabled", "reject magnetometer samples that do not fit the field model", f(D.mag_rejection_enabled)),
         info("mag_residual_max", "disturbed: calibrated field off the model by more than this fraction of its strength", n(D.mag_residual_max)),
         info("hard_iron_enabled", "online hard-iron calibration", f(D.hard_iron_enabled)),
+        info("hard_iron_from_power_on", "learn the hard-iron offset freely from power-on (unknown, possibly large offsets)", f(D.hard_iron_from_power_on)),
         info("hard_iron_tau_s", "memory of the hard-iron fit [s]", n(D.hard_iron_tau_s)),
         info("hard_iron_relearn_s", "a disturbance this long [s] starts relearning the offset (magnet attached or removed)", n(D.hard_iron_relearn_s)),
         info("hard_iron_excitation_min", "turning after which offset and field are fitted together again (0..1, smallest eigenvalue of I − M̄ᵀM̄)", n(D.hard_iron_excitation_min)),
@@ -165,6 +172,7 @@ impl ParamSet for HapsuitParams {
             "mag_rejection_enabled" => self.mag_rejection_enabled = flag(value)?,
             "mag_residual_max" => self.mag_residual_max = positive(value)?,
             "hard_iron_enabled" => self.hard_iron_enabled = flag(value)?,
+            "hard_iron_from_power_on" => self.hard_iron_from_power_on = flag(value)?,
             "hard_iron_tau_s" => self.hard_iron_tau_s = positive(value)?,
             "hard_iron_relearn_s" => self.hard_iron_relearn_s = positive(value)?,
             "hard_iron_excitation_min" => {

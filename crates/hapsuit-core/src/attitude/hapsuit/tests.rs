@@ -120,13 +120,13 @@ fn a_brief_field_disturbance_is_rejected_and_flagged() {
     assert!(open.orientation().angle_to(&q) > 1.0 * DEG);
 }
 
-/// The usual case: the offset is there from power-on (nothing was learned before it), large
-/// against the earth's field. The first learning finds it as the sensor turns, and the heading
+/// A suit switched on (`hard_iron_from_power_on`): the offset is there from power-on (nothing was
+/// learned before it), large against the earth's field. The first learning finds it as the sensor turns, and the heading
 /// is right at once after (not after decaying over `tau_mag_s`).
 #[test]
 fn an_offset_present_from_power_on_is_learned_and_the_heading_follows() {
     let magnet_ut = Vector3::new(-28.0, 17.0, 22.0);
-    let mut f = HapsuitFilter::default();
+    let mut f = HapsuitFilter::new(HapsuitParams { hard_iron_from_power_on: true, ..HapsuitParams::DEFAULT });
     let mut worst_after_rad: f64 = 0.0;
     let mut learned_at = None;
     run(&mut f, UnitQuaternion::from_euler_angles(0.2, -0.1, 2.0), 40.0, 100.0, turning_rate, Vector3::zeros(), |_| magnet_ut, |t, f, q| {
