@@ -1,4 +1,4 @@
-"""`hapsuit demo` end to end on the scaled clock (×2, about 40 s): the simulated suit in its own
+"""`hapsuit demo` end to end on the scaled clock (×1.5, its default: about 55 s): the simulated suit in its own
 process streams to the live pipeline, which calibrates from the operator's own N/T/F protocol
 (hard-iron offsets of 10–40 µT included), engages through the clutch and teleoperates the simulated
 Baxter. The summary (--json) must show the calibration done with small residuals, the wrist and
@@ -17,22 +17,22 @@ PLACED = ("tennis_ball", "small_plastic_bottle")
 def test_the_demo_calibrates_tracks_the_truth_and_places_objects(tmp_path):
     out = tmp_path / "demo"
     summary_path = tmp_path / "summary.json"
-    cmd = [sys.executable, "-m", "hapsuit.cli", "demo", "--out", str(out), "--clock-scale", "2", "--json", str(summary_path)]
+    cmd = [sys.executable, "-m", "hapsuit.cli", "demo", "--out", str(out), "--clock-scale", "1.5", "--json", str(summary_path)]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=150)
     assert summary_path.exists(), f"no summary (rc {r.returncode}): {r.stdout[-2000:]} {r.stderr[-2000:]}"
     s = json.loads(summary_path.read_text())
     cal = s["calibration"]
-    assert cal["phase"] == "done", cal
+    assert cal["phase"] == "done", (cal, r.stdout[-3000:])
     assert all(rms < 3.0 for _, rms in cal["residual_rms_deg"]), cal["residual_rms_deg"]
     right = s["tracking"]["right"]
     # Measured: wrist median ~4 mm, p95 ~6 mm; finger distance p95 ~4 mm (one tick of motion).
-    assert right["wrist"]["samples"] > 300, right
+    assert right["wrist"]["samples"] > 300, (right, r.stdout[-3000:])
     assert right["wrist"]["p95_mm"] < 20.0, right
     assert right["finger"]["p95_mm"] < 10.0, right
     objects = {o["name"]: o for o in s["objects"]}
     for name in PLACED:
         o = objects[name]
-        assert o["success"], o
+        assert o["success"], (o, r.stdout[-3000:])
         assert o["moved_m"] >= 0.5 and o["placement_error_m"] <= 0.05, o
     assert (out / "demo.mcap").exists()
     assert s["recording"].endswith("demo.mcap")
