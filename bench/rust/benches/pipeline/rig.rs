@@ -36,8 +36,6 @@ const SCENE: &str = include_str!("../../../../assets/scenes/pick_place.toml");
 /// 26.5 s; suit and pipeline start together here, so the pipeline's warm-up ends there (a shorter
 /// one can take a still moment of the blend for the N-pose, and the calibration is refused).
 const SIM_WARM_UP_S: f64 = 26.5;
-/// See `Rig::start`: no refusal (the default is 10°).
-const MAX_POSE_MISFIT_DEG: f64 = 180.0;
 pub const KEY: [u8; 32] = *b"hapsuit pipeline benchmark key!!";
 
 /// Per board: (accepted, lost) so far.
@@ -76,10 +74,6 @@ impl Rig {
         let scene = Scene::from_toml(SCENE).map_err(|e| e.to_string())?;
         let mut params = PipelineParams::new([arm(Side::Left, &subject), arm(Side::Right, &subject)], SimBaxterParams::default().table_z_m);
         params.calibration.warm_up_s = SIM_WARM_UP_S;
-        // Speed, not accuracy, is measured here: while the live calibration still refuses the
-        // simulated subject's poses (`left_hand … 45°`, the demo task of issue 5), the refusal is
-        // lifted so that the pipeline engages and every stage does its full work.
-        params.calibration.fit.max_pose_misfit_deg = MAX_POSE_MISFIT_DEG;
         let period_us = (1e6 / params.rate_hz).round() as i64;
         let mut sim = SimBaxter::new(URDF, SimBaxterParams::default()).map_err(|e| e.to_string())?;
         for o in &scene.objects {
@@ -134,8 +128,7 @@ impl Rig {
 
     /// Waits until the pipeline is calibrated and drives the robot with an arm engaged. The
     /// simulated operator presses the clutch about 6 s after the calibration; the console presses
-    /// it when that did not engage an arm: the live clutch can see the suit's one press twice
-    /// (engaging and disengaging again), and a stall of the machine can make the data stale for a
+    /// it when that did not engage an arm: a stall of the machine can make the data stale for a
     /// moment (a hold, after which only the clutch resumes). Returns the seconds it took and the
     /// arms engaged.
     pub fn wait_engaged(&self, timeout: Duration) -> Result<(f64, [bool; 2]), String> {
