@@ -7,6 +7,8 @@ import { STLLoader } from 'three/examples/jsm/loaders/STLLoader.js';
 import URDFLoader from 'urdf-loader';
 import { clusterVertices } from './simplify.js';
 
+// Frames a second at most when WebGL is drawn by the CPU.
+const SOFTWARE_FPS = 8;
 // The robot's meshes are drawn simplified to this cell size [m] (simplify.js).
 const MESH_CELL_M = 0.012;
 // Where the subject is drawn, beside the robot: an offset of the torso frame's origin in the view.
@@ -28,8 +30,12 @@ function softwareRenderer() {
 
 export class SceneView {
   constructor(canvas) {
-    // Multisampling doubles the cost of a frame in a software renderer (no GPU): off there.
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !softwareRenderer(), preserveDrawingBuffer: true });
+    // A software renderer (no GPU) draws a frame in tens of milliseconds of the page's time:
+    // there, no multisampling (it doubles the cost) and at most SOFTWARE_FPS frames a second, so
+    // the page stays responsive (states are still taken in as they come).
+    const software = softwareRenderer();
+    this.minFrameMs = software ? 1000 / SOFTWARE_FPS : 0;
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !software, preserveDrawingBuffer: true });
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0x1b1f24);
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.05, 50);
@@ -64,11 +70,16 @@ export class SceneView {
     // nothing, and a busy machine is not kept busier by redrawing the same picture.
     this.dirty = true;
     this.controls.addEventListener('change', () => { this.dirty = true; });
-    const loop = () => {
-      if (this.dirty) { this.dirty = false; this.renderer.render(this.scene, this.camera); }
+    let lastFrameMs = -Infinity;
+    const loop = (nowMs) => {
+      if (this.dirty && nowMs - lastFrameMs >= this.minFrameMs) {
+        this.dirty = false;
+        lastFrameMs = nowMs;
+        this.renderer.render(this.scene, this.camera);
+      }
       requestAnimationFrame(loop);
     };
-    loop();
+    requestAnimationFrame(loop);
   }
 
   _resize() {

@@ -123,43 +123,23 @@ test('the wizard shows each sensor\'s magnetometer calibration, then the N-, T- 
   await page.screenshot({ path: path.join(artefacts, 'dashboard-retry.png') });
 });
 
-test('a subject\'s calibration is saved and loaded from the page', async () => {
+// The tests from here on need a calibration: the protocol's, or when the live calibration refused
+// the simulated subject, a made-up one loaded through the page (heading and mountings the file's;
+// the chain runs on it all the same).
+async function ensureCalibrated() {
+  if ((await state()).calibration.stage === 'done') return;
   const dir = path.join(out, 'calibrations');
-  if ((await state()).calibration.stage !== 'done') {
-    // The sim subject's calibration was refused: load a made-up one (the heading and mountings
-    // are the file's; the chain runs on it all the same).
-    mkdirSync(dir, { recursive: true });
-    const mountings = Object.fromEntries(IMUS.map((n) => [n, [1, 0, 0, 0]]));
-    writeFileSync(path.join(dir, 'sim.json'), JSON.stringify({ format: 'hapsuit-calibration/1', heading_rad: 0.3, mountings, residuals: {} }));
-  } else {
-    await page.fill('#cal-name', 'sim');
-    const saved = await command('#cal-save');
-    assert.equal(saved.ok, true, saved.message);
-  }
-  const original = JSON.parse(readFileSync(path.join(dir, 'sim.json'), 'utf8'));
-  await page.fill('#cal-name', 'nobody');
-  const missing = await command('#cal-load');
-  assert.equal(missing.ok, false);
-  assert.match(missing.message, /no saved calibration/);
-  await page.fill('#cal-name', '../etc');
-  assert.match((await command('#cal-load')).message, /expected a name of letters/);
-  await page.fill('#cal-name', 'sim');
+  mkdirSync(dir, { recursive: true });
+  const mountings = Object.fromEntries(IMUS.map((n) => [n, [1, 0, 0, 0]]));
+  writeFileSync(path.join(dir, 'made-up.json'), JSON.stringify({ format: 'hapsuit-calibration/1', heading_rad: 0.3, mountings, residuals: {} }));
+  await page.fill('#cal-name', 'made-up');
   const loaded = await command('#cal-load');
   assert.equal(loaded.ok, true, loaded.message);
   await page.waitForFunction(() => window.hapsuit.state.calibration.stage === 'done', null, { timeout: 5000 });
-  await page.fill('#cal-name', 'sim-copy');
-  const saved = await command('#cal-save');
-  assert.equal(saved.ok, true, saved.message);
-  const copy = JSON.parse(readFileSync(path.join(dir, 'sim-copy.json'), 'utf8'));
-  assert.equal(copy.format, 'hapsuit-calibration/1');
-  assert.ok(Math.abs(copy.heading_rad - original.heading_rad) < 1e-12);
-  for (const [name, q] of Object.entries(original.mountings)) {
-    const dot = q.reduce((acc, v, k) => acc + v * copy.mountings[name][k], 0);
-    assert.ok(Math.abs(Math.abs(dot) - 1) < 1e-9, `${name}: ${copy.mountings[name]} vs ${q}`);
-  }
-});
+}
 
 test('the drawn skeleton, sensors and robot are the state the server sent, within 1 mm', async () => {
+  await ensureCalibrated();
   await page.waitForFunction(() => Object.keys(window.hapsuit.state.human.points_torso_m).length === 10
     && window.hapsuit.state.human.sensors.length === 7, null, { timeout: 10000 });
   const moved = { human: 0, robot: 0 };
@@ -240,6 +220,34 @@ test('the emergency stop holds the simulated robot', async () => {
   await page.screenshot({ path: path.join(artefacts, 'dashboard-estop.png') });
   assert.equal((await command('#estop')).ok, true, 'released');
   await page.waitForFunction(() => window.hapsuit.state.teleop.estop === false, null, { timeout: 2000 });
+});
+
+test('a subject\'s calibration is saved and loaded from the page', async () => {
+  const dir = path.join(out, 'calibrations');
+  await page.fill('#cal-name', 'sim');
+  const saved = await command('#cal-save');
+  assert.equal(saved.ok, true, saved.message);
+  const original = JSON.parse(readFileSync(path.join(dir, 'sim.json'), 'utf8'));
+  await page.fill('#cal-name', 'nobody');
+  const missing = await command('#cal-load');
+  assert.equal(missing.ok, false);
+  assert.match(missing.message, /no saved calibration/);
+  await page.fill('#cal-name', '../etc');
+  assert.match((await command('#cal-load')).message, /expected a name of letters/);
+  await page.fill('#cal-name', 'sim');
+  const loaded = await command('#cal-load');
+  assert.equal(loaded.ok, true, loaded.message);
+  await page.waitForFunction(() => window.hapsuit.state.calibration.stage === 'done', null, { timeout: 5000 });
+  await page.fill('#cal-name', 'sim-copy');
+  const copied = await command('#cal-save');
+  assert.equal(copied.ok, true, copied.message);
+  const copy = JSON.parse(readFileSync(path.join(dir, 'sim-copy.json'), 'utf8'));
+  assert.equal(copy.format, 'hapsuit-calibration/1');
+  assert.ok(Math.abs(copy.heading_rad - original.heading_rad) < 1e-12);
+  for (const [name, q] of Object.entries(original.mountings)) {
+    const dot = q.reduce((acc, v, k) => acc + v * copy.mountings[name][k], 0);
+    assert.ok(Math.abs(Math.abs(dot) - 1) < 1e-9, `${name}: ${copy.mountings[name]} vs ${q}`);
+  }
 });
 
 test('a recording starts, stops and is listed', async () => {
