@@ -100,7 +100,7 @@ pub fn apply(p: &mut Pipeline, cmd: Command, now_us: i64) -> Result<String, Stri
             Ok("clutch pressed".into())
         }
         Command::CalibrateStart => {
-            p.calibration.start(now_us);
+            p.start_calibration(now_us);
             Ok("calibration started".into())
         }
         Command::RetryPose => p.calibration.retry_pose().map(|pose| format!("redo the {}-pose: move, then hold it still", pose.name())),
