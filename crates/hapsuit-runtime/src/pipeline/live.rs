@@ -182,7 +182,8 @@ pub struct Pipeline {
     /// The link session each sensor's samples came in.
     session: [u32; 7],
     estop: bool,
-    clutch_down: bool,
+    /// Per board id: its clutch input is down (each board reports only its own input).
+    clutch_down: [bool; 256],
     clutch_pressed: bool,
     holding: bool,
     ever_engaged: bool,
@@ -212,7 +213,13 @@ impl Pipeline {
         backend: Box<dyn RobotBackend>,
     ) -> Result<Self, PipelineError> {
         let key_id = crate::replay::params::key_id(&key);
-        let est = build(params.method, &params.filter_params).map_err(PipelineError::Filter)?;
+        // Live, the suit has just been switched on: its magnetometers' offsets are unknown (and
+        // may be large), so hapsuit's filter learns them from power-on unless told otherwise.
+        let mut filter_params = params.filter_params.clone();
+        if params.method == Method::Hapsuit && !filter_params.iter().any(|(n, _)| n == "hard_iron_from_power_on") {
+            filter_params.set("hard_iron_from_power_on", true);
+        }
+        let est = build(params.method, &filter_params).map_err(PipelineError::Filter)?;
         let teleop = Teleop::baxter(urdf_text, &params.human, params.table_z_m, 1.0 / params.rate_hz)?;
         let sides = backend.sides();
         Ok(Self {
@@ -235,7 +242,7 @@ impl Pipeline {
             arrival_us: [i64::MIN; 7],
             session: [0; 7],
             estop: false,
-            clutch_down: false,
+            clutch_down: [false; 256],
             clutch_pressed: false,
             holding: false,
             ever_engaged: false,
@@ -367,10 +374,10 @@ impl Pipeline {
                 }
                 Payload::Heartbeat(hb) => {
                     let down = hb.inputs & INPUT_CLUTCH != 0;
-                    if down && !self.clutch_down {
+                    if down && !self.clutch_down[usize::from(*board_id)] {
                         self.clutch_pressed = true;
                     }
-                    self.clutch_down = down;
+                    self.clutch_down[usize::from(*board_id)] = down;
                 }
                 _ => {}
             }
