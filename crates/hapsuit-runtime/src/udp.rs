@@ -17,6 +17,21 @@ use crate::clock::Clock;
 /// The largest datagram accepted; longer ones are cut by the kernel and reported as truncated.
 pub const MAX_DATAGRAM: usize = 2048;
 
+/// The receive buffer asked of the kernel [bytes]. Linux's default (~208 KiB) holds only about 100
+/// of the suit's datagrams (each costs its buffer's truesize, ~2 KiB, not its ~200 bytes): nine
+/// boards fill it within ~100 ms of a stalled reader, so a busy machine lost datagrams the network
+/// never lost. 4 MiB holds a stall of seconds; the kernel caps it at `net.core.rmem_max`.
+pub const RECV_BUFFER_BYTES: usize = 4 << 20;
+
+/// A std UDP socket bound to `addr` with the receive buffer [`RECV_BUFFER_BYTES`] (or as much of
+/// it as the kernel allows), for the pipeline's endpoint and for tests acting as the host.
+pub fn bind_socket(addr: SocketAddr) -> io::Result<std::net::UdpSocket> {
+    let socket = socket2::Socket::new(socket2::Domain::for_address(addr), socket2::Type::DGRAM, Some(socket2::Protocol::UDP))?;
+    socket.set_recv_buffer_size(RECV_BUFFER_BYTES)?;
+    socket.bind(&addr.into())?;
+    Ok(socket.into())
+}
+
 /// A received datagram's envelope; its bytes are in the caller's buffer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Arrival {
@@ -53,7 +68,9 @@ pub struct UdpEndpoint {
 impl UdpEndpoint {
     /// Binds to `addr` (port 0: any free port) and stamps arrivals with `clock`.
     pub fn bind(addr: SocketAddr, clock: Clock) -> io::Result<Self> {
-        let mut socket = UdpSocket::bind(addr)?;
+        let std_socket = bind_socket(addr)?;
+        std_socket.set_nonblocking(true)?;
+        let mut socket = UdpSocket::from_std(std_socket);
         let poll = Poll::new()?;
         poll.registry()
             .register(&mut socket, SOCKET, Interest::READABLE)?;
@@ -219,5 +236,23 @@ mod tests {
         };
         assert!(arrival.maybe_truncated);
         assert_eq!(arrival.len, 16);
+    }
+
+    #[test]
+    fn a_stalled_reader_loses_none_of_a_second_of_the_suit() {
+        // Nine boards at ~170 datagrams/s of ~200 bytes, for a second of not reading: the
+        // kernel's default buffer holds about a tenth of it.
+        let mut host = UdpEndpoint::bind(loopback(), Clock::stepped(0)).unwrap();
+        let board = UdpEndpoint::bind(loopback(), Clock::stepped(0)).unwrap();
+        const SENT: usize = 1500;
+        for k in 0..SENT {
+            board.socket.send_to(&[(k % 251) as u8; 200], host.local_addr().unwrap()).unwrap();
+        }
+        let mut buf = [0u8; MAX_DATAGRAM];
+        let mut got = 0;
+        while host.recv_timeout(&mut buf, Duration::from_millis(200)).unwrap().is_some() {
+            got += 1;
+        }
+        assert_eq!(got, SENT, "datagrams dropped by the receive buffer");
     }
 }

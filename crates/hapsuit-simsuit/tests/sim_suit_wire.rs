@@ -4,7 +4,6 @@
 //! follows a set-point, and after the host falls silent (a restart) every board reconnects.
 
 use std::collections::{HashMap, HashSet};
-use std::net::UdpSocket;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
@@ -36,7 +35,7 @@ struct Seen {
 #[test]
 fn every_board_connects_streams_through_impairments_follows_set_points_and_reconnects() {
     let key = SuitKey::from_bytes([7; 32]);
-    let host = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let host = hapsuit_runtime::udp::bind_socket("127.0.0.1:0".parse().unwrap()).unwrap();
     host.set_read_timeout(Some(Duration::from_millis(2))).unwrap();
     let impairments = Impairments { loss: 0.10, jitter_ms: 3.0, reorder: 0.05, duplicate: 0.05, ..Default::default() };
     let config = SuitConfig {
