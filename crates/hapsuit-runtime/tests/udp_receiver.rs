@@ -4,6 +4,8 @@
 
 mod common;
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use common::SimBoard;
@@ -23,6 +25,10 @@ fn a_board_streams_to_the_host_over_loopback() {
     let deadline = Instant::now() + Duration::from_secs(10);
 
     let board_clock = clock.clone();
+    // The host's clock sync needs a few pongs: the board goes on answering pings after its last
+    // packet until the host has them (a loaded machine can delay the first pings past it).
+    let synced = Arc::new(AtomicBool::new(false));
+    let board_synced = synced.clone();
     let board_thread = std::thread::spawn(move || {
         let mut ep = UdpEndpoint::bind(loopback, board_clock.clone()).unwrap();
         // The board's clock: 5 s ahead of the host's, gaining 80 µs per second.
@@ -30,7 +36,7 @@ fn a_board_streams_to_the_host_over_loopback() {
         let mut buf = [0u8; MAX_DATAGRAM];
         let mut sent = 0;
         let mut next_imu_us = 0;
-        while Instant::now() < deadline && sent < PACKETS {
+        while Instant::now() < deadline && (sent < PACKETS || !board_synced.load(Ordering::Relaxed)) {
             let now = board_clock.now_us();
             if let Some(b) = board.poll(now) {
                 ep.send_to(&b, host_addr).unwrap();
@@ -43,7 +49,7 @@ fn a_board_streams_to_the_host_over_loopback() {
                     ep.send_to(&reply, host_addr).unwrap();
                 }
             }
-            if board.link.state() == LinkState::Connected && now >= next_imu_us {
+            if board.link.state() == LinkState::Connected && now >= next_imu_us && sent < PACKETS {
                 ep.send_to(&board.imu(now), host_addr).unwrap();
                 sent += 1;
                 next_imu_us = now + 5_000; // 200 Hz
@@ -65,6 +71,9 @@ fn a_board_streams_to_the_host_over_loopback() {
             }
         }
         rx.poll(clock.now_us());
+        if rx.board_to_host_us(9, 0).is_some() {
+            synced.store(true, Ordering::Relaxed);
+        }
         let out: Vec<_> = rx.take_outgoing().collect();
         for o in out {
             host.send_to(o.data(), o.to).unwrap();
