@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -25,6 +26,17 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def fields(text: str) -> dict[str, str]:
+    """`key: value` lines of rostopic's YAML, later keys of the same name kept as key#2, ..."""
+    out: dict[str, str] = {}
+    for m in re.finditer(r"^[ \t]*(-?[ \t]*[A-Za-z_]+):[ \t]*(.*)$", text, re.M):
+        key = m.group(1).lstrip("- ").strip()
+        while key in out:
+            key += "#"
+        out[key] = m.group(2).strip().strip('"')
+    return out
 
 
 def wait_until(predicate, timeout_s: float, what: str, period_s: float = 0.02):

@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 import pytest
-from ros_harness import ros  # noqa: F401 - fixture
+from ros_harness import fields, ros  # noqa: F401 - fixture
 
 from hapsuit.ros.bridge import ImuReading, Pose, RosBridge, SuitSnapshot
 
@@ -26,17 +26,6 @@ def snapshot(t_us: int) -> SuitSnapshot:
         segments_torso={"left_upperarm": Pose([0.0, 0.18, 0.0], [H, 0.0, H, 0.0])},
         hand_targets_base={"left": Pose([0.6, 0.3, 0.1], [0.0, 1.0, 0.0, 0.0])},
         pinch_x_f_m={"left": 0.035}, haptic_force_n={"left": 1.5})
-
-
-def fields(text: str) -> dict[str, str]:
-    """`key: value` lines of rostopic's YAML, later keys of the same name kept as key#2, ..."""
-    out: dict[str, str] = {}
-    for m in re.finditer(r"^[ \t]*(-?[ \t]*[A-Za-z_]+):[ \t]*(.*)$", text, re.M):
-        key = m.group(1).lstrip("- ").strip()
-        while key in out:
-            key += "#"
-        out[key] = m.group(2).strip().strip('"')
-    return out
 
 
 def test_rostopic_decodes_every_topic_at_the_snapshot_rate(ros):

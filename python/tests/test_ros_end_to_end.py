@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 import pytest
-from ros_harness import backend_for, ros, wait_until  # noqa: F401 - ros is a fixture
+from ros_harness import backend_for, fields, ros, wait_until  # noqa: F401 - ros is a fixture
 
 from hapsuit import _core
 from hapsuit.commands.demo import SIM_WARM_UP_S
@@ -64,7 +64,7 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
                         # the suit's topics as decoded by an independent client
                         hz = ros.popen_rostopic("hz", "-w", "200", topics.joint_command("right"))
                         echo = {t: ros.popen_rostopic("echo", "-n", "1", t) for t in (
-                            "/hapsuit/right_arm/joint_states", "/hapsuit/imu/right_hand",
+                            "/hapsuit/right_arm/joint_states", "/hapsuit/imu/right_hand", "/tf",
                             "/hapsuit/right/hand_target", "/hapsuit/right_pinch/joint_states")}
                     time.sleep(0.05)
                 calibration = pipe.snapshot()["calibration"]
@@ -122,8 +122,12 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
     rate = _rate(hz.communicate(timeout=10)[0])
     print(f"rostopic hz {topics.joint_command('right')}: {rate:.1f} Hz")
     assert 90.0 < rate < 110.0
-    for topic, proc in echo.items():
-        out = proc.communicate(timeout=10)[0]
-        assert "stamp" in out, f"{topic}: {out}"
+    out = {topic: proc.communicate(timeout=10)[0] for topic, proc in echo.items()}
+    assert "right_theta1" in out["/hapsuit/right_arm/joint_states"]
+    imu = fields(out["/hapsuit/imu/right_hand"])
+    assert imu["frame_id"] == "hapsuit/right_hand" and imu["angular_velocity_covariance"].startswith("[-1.0,")
+    assert fields(out["/hapsuit/right/hand_target"])["frame_id"] == "base"
+    assert fields(out["/tf"])["frame_id"] == "hapsuit/torso" and "hapsuit/right_forearm" in out["/tf"]
+    assert "right_pinch" in out["/hapsuit/right_pinch/joint_states"]
     # Holding once the suit's data stopped.
     np.testing.assert_allclose(q_later, q_held, atol=1e-3)
