@@ -143,7 +143,8 @@ def _run(args, console: Console, robot) -> int:
     if args.dashboard:
         from hapsuit.dashboard import Dashboard
         from hapsuit.dashboard.live_source import LiveSource
-        source = LiveSource(pipe, record_dir=Path(args.record) if args.record else None)
+        source = LiveSource(pipe, record_dir=Path(args.record) if args.record else None,
+                            calibration_dir=Path(args.calibration_dir))
         source.recording_path = recording
         dash = Dashboard(source, host=args.dashboard_host, port=args.dashboard_port).start_in_thread()
         console.print(f"dashboard: {dash.dashboard.url}")
@@ -195,6 +196,8 @@ def register(subparsers) -> None:
     p.add_argument("--dashboard-port", type=int, default=8080, help="dashboard port (0: any free one)")
     p.add_argument("--dashboard-host", default="127.0.0.1",
                    help="address the dashboard listens on (default loopback only)")
+    p.add_argument("--calibration-dir", default="calibrations",
+                   help="where the dashboard saves and loads subjects' calibrations (default calibrations/)")
     ros = p.add_argument_group("ROS 1 (--robot baxter, --ros-bridge)")
     ros.add_argument("--master-uri", help="ROS_MASTER_URI, e.g. http://011303P0017.local:11311 (default: the environment's)")
     ros.add_argument("--ros-ip", help="ROS_IP: this machine's address on the robot's network (default: the environment's)")
