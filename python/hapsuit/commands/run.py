@@ -122,11 +122,12 @@ def run(args) -> int:
         return _run(args, console, robot)
 
 
-def _robot_errors(robot, seen: int, console: Console) -> int:
-    """Prints the back end's errors reported since the first `seen`; returns how many there are."""
-    errors = list(getattr(robot, "errors", []))
+def _new_errors(what: str, source, seen: int, console: Console) -> int:
+    """Prints the (code, message) errors of a ROS side (``source.errors``) reported since the first
+    ``seen``; returns how many there are."""
+    errors = list(getattr(source, "errors", []))
     for code, message in errors[seen:]:
-        console.print(f"[yellow]robot: {code}: {message}[/yellow]")
+        console.print(f"[yellow]{what}: {code}: {message}[/yellow]")
     return len(errors)
 
 
@@ -154,16 +155,17 @@ def _run(args, console: Console, robot) -> int:
 
         bridge = LiveBridge(pipe, master_uri=args.master_uri, ros_ip=args.ros_ip, rate_hz=args.ros_bridge_rate)
         console.print(f"suit on ROS topics (/hapsuit/...) at up to {args.ros_bridge_rate:g} Hz")
-    pipe.start(args.duration_s)
-    t0 = pipe.now_s
-    seen = 0
+    seen = {"robot": 0, "ros bridge": 0}
     try:
         with bridge, Progress(console=console, transient=True) as bar:
+            pipe.start(args.duration_s)
+            t0 = pipe.now_s
             task = bar.add_task("starting", total=args.duration_s)
             while pipe.running():
                 s = pipe.snapshot()
                 bar.update(task, completed=s["t_s"] - t0, description=_status(s))
-                seen = _robot_errors(robot, seen, console)
+                for what, source in (("robot", robot), ("ros bridge", getattr(bridge, "bridge", None))):
+                    seen[what] = _new_errors(what, source, seen[what], console)
                 time.sleep(0.2)
     except KeyboardInterrupt:
         console.print("interrupted")
