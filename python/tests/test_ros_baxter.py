@@ -93,8 +93,10 @@ def test_limits_hold_whatever_is_commanded(ros):
 def test_rostopic_decodes_joint_command_at_the_configured_rate(ros):
     ros.start_sim()
     with backend_for(ros, rate_hz=100.0) as robot:
-        hz = ros.popen_rostopic("hz", "-w", "200", topics.joint_command("left"))
-        drive(robot, "left", TARGET, 3.0)
+        # a long window, so that one stall of the loaded machine's scheduler (in rostopic or in
+        # the publisher) does not dominate the average
+        hz = ros.popen_rostopic("hz", "-w", "500", topics.joint_command("left"))
+        drive(robot, "left", TARGET, 6.0)
         hz.send_signal(signal.SIGINT)
         out, _ = hz.communicate(timeout=10)
         rates = [float(r) for r in re.findall(r"average rate: ([0-9.]+)", out)]

@@ -62,7 +62,7 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
                     if r["engaged"] and hz is None:
                         # Debian's rostopic, while the arm is teleoperated: the command rate, and
                         # the suit's topics as decoded by an independent client
-                        hz = ros.popen_rostopic("hz", "-w", "200", topics.joint_command("right"))
+                        hz = ros.popen_rostopic("hz", "-w", "1000", topics.joint_command("right"))
                         echo = {t: ros.popen_rostopic("echo", "-n", "1", t) for t in (
                             "/hapsuit/right_arm/joint_states", "/hapsuit/imu/right_hand", "/tf",
                             "/hapsuit/right/hand_target", "/hapsuit/right_pinch/joint_states")}
