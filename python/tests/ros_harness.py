@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hapsuit.robots.baxter import joint_limits
@@ -37,6 +38,17 @@ def fields(text: str) -> dict[str, str]:
             key += "#"
         out[key] = m.group(2).strip().strip('"')
     return out
+
+
+def echo_rate_hz(out: str) -> float:
+    """The rate [Hz] of the rows `rostopic echo -p` printed: 1 / the median interval between their
+    reception times (`%time`, ns). A scheduler stall on the loaded machine, in the publisher or in
+    rostopic, makes one long interval and bunches a few messages; the median is the steady cadence."""
+    lines = [line for line in out.splitlines() if line]
+    assert len(lines) > 20, f"rostopic echo -p printed too little: {out[:500]}"
+    k = lines[0].split(",").index("%time")
+    t_s = np.array([int(line.split(",")[k]) for line in lines[1:]]) * 1e-9
+    return 1.0 / float(np.median(np.diff(t_s)))
 
 
 def wait_until(predicate, timeout_s: float, what: str, period_s: float = 0.02):

@@ -2,14 +2,13 @@
 as an independent client. (The full pipeline, sim suit -> pipeline -> back end, comes with the
 live system; here a test loop stands in for the pipeline.)"""
 
-import re
 import signal
 import threading
 import time
 
 import numpy as np
 import pytest
-from ros_harness import backend_for, drive, drive_until_moved, ros, wait_until  # noqa: F401 - ros is a fixture
+from ros_harness import backend_for, drive, drive_until_moved, echo_rate_hz, ros, wait_until  # noqa: F401 - ros is a fixture
 
 from hapsuit.ros import topics
 
@@ -93,16 +92,13 @@ def test_limits_hold_whatever_is_commanded(ros):
 def test_rostopic_decodes_joint_command_at_the_configured_rate(ros):
     ros.start_sim()
     with backend_for(ros, rate_hz=100.0) as robot:
-        # a long window, so that one stall of the loaded machine's scheduler (in rostopic or in
-        # the publisher) does not dominate the average
-        hz = ros.popen_rostopic("hz", "-w", "500", topics.joint_command("left"))
-        drive(robot, "left", TARGET, 6.0)
-        hz.send_signal(signal.SIGINT)
-        out, _ = hz.communicate(timeout=10)
-        rates = [float(r) for r in re.findall(r"average rate: ([0-9.]+)", out)]
-        assert rates, out
-        print(f"rostopic hz {topics.joint_command('left')}: {rates[-1]:.1f} Hz")
-        assert 90.0 < rates[-1] < 110.0  # reception rate, on a loaded 2-core machine
+        echo = ros.popen_rostopic("echo", "-p", "-n", "300", topics.joint_command("left"))
+        t_end = time.monotonic() + 15.0
+        while echo.poll() is None and time.monotonic() < t_end:
+            drive(robot, "left", TARGET, 0.2)
+        rate = echo_rate_hz(echo.communicate(timeout=10)[0])
+        print(f"rostopic echo {topics.joint_command('left')}: {rate:.1f} Hz")
+        assert 90.0 < rate < 110.0
         assert ros.rostopic("type", topics.joint_command("left")).strip() == "baxter_core_msgs/JointCommand"
         drive_and_echo = ros.popen_rostopic("echo", "-n", "1", topics.joint_command("left"))
         drive(robot, "left", TARGET, 1.5)

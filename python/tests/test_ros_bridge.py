@@ -3,13 +3,12 @@ client) decodes each one. The snapshots come from a test loop (the live pipeline
 them is issue 5's)."""
 
 import re
-import signal
 import threading
 import time
 
 import numpy as np
 import pytest
-from ros_harness import fields, ros  # noqa: F401 - fixture
+from ros_harness import echo_rate_hz, fields, ros  # noqa: F401 - fixture
 
 from hapsuit.ros.bridge import ImuReading, Pose, RosBridge, SuitSnapshot
 
@@ -52,10 +51,7 @@ def test_rostopic_decodes_every_topic_at_the_snapshot_rate(ros):
             assert bridge.wait_published(20, 10), bridge.exits
             echoes = {t: ros.popen_rostopic("echo", "-n", "1", t) for t in topics}
             out = {t: p.communicate(timeout=30)[0] for t, p in echoes.items()}
-            hz = ros.popen_rostopic("hz", "-w", "200", "/hapsuit/imu/lua")
-            time.sleep(3.0)
-            hz.send_signal(signal.SIGINT)
-            hz_out = hz.communicate(timeout=10)[0]
+            rate_out = ros.popen_rostopic("echo", "-p", "-n", "300", "/hapsuit/imu/lua").communicate(timeout=30)[0]
             listing = ros.rostopic("list", "-v")
         finally:
             stop.set()
@@ -82,9 +78,9 @@ def test_rostopic_decodes_every_topic_at_the_snapshot_rate(ros):
     assert target["frame_id"] == "base" and float(target["x"]) == pytest.approx(0.6)
     wrench = fields(out["/hapsuit/left/haptic_wrench"])
     assert wrench["frame_id"] == "hapsuit/left_pinch" and float(wrench["x"]) == pytest.approx(1.5)
-    rates = [float(r) for r in re.findall(r"average rate: ([0-9.]+)", hz_out)]
-    print(f"rostopic hz /hapsuit/imu/lua: {rates[-1]:.1f} Hz")
-    assert 90.0 < rates[-1] < 110.0  # reception rate, on a loaded 2-core machine
+    rate = echo_rate_hz(rate_out)
+    print(f"rostopic echo /hapsuit/imu/lua: {rate:.1f} Hz")
+    assert 90.0 < rate < 110.0
 
 
 def test_bad_snapshot_is_refused_with_its_field_named():
