@@ -1,7 +1,10 @@
 """Orientation speed: ns per sample of hapsuit's batch and online paths against vqf (its C++ batch
 and its online update) and imufusion (x-io Fusion's C, online), on the same BROAD samples in one
 run, medians of repeated runs, ratios printed. Also reads criterion's estimates of the Rust-only
-benchmarks (bench/rust/benches/attitude.rs) if they were just run.
+benchmarks (bench/rust/benches/attitude.rs) if they were just run. Times are the thread's CPU
+time (``time.thread_time_ns``, criterion's too): on a machine shared with other jobs, time spent
+descheduled is not counted, so every row and ratio is a quiet machine's (within what other jobs
+cost through shared caches and cores). The machine's load is printed with them.
 
     .venv/bin/python bench/orientation.py [--trial NAME] [--repeat N]
 """
@@ -11,6 +14,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
 import statistics
 import time
 from pathlib import Path
@@ -22,6 +26,7 @@ from hapsuit import broad
 
 ROOT = Path(__file__).resolve().parent.parent
 CRITERION_SAMPLES = 17_142  # SAMPLES in bench/rust/benches/attitude.rs
+SENSORS = 7  # SENSORS there
 GOALS = "goals: attitude filter ≤ 60 ns/update; estimate_orientation ≥ 4× faster than vqf's batch; online update from Python < 1 µs"
 
 
@@ -31,17 +36,17 @@ def interleaved_medians(runs: dict[str, tuple], repeat: int) -> dict[str, float]
     times: dict[str, list[float]] = {label: [] for label in runs}
     for _ in range(repeat):
         for label, (run, n) in runs.items():
-            t0 = time.perf_counter_ns()
+            t0 = time.thread_time_ns()
             run()
-            times[label].append((time.perf_counter_ns() - t0) / n)
+            times[label].append((time.thread_time_ns() - t0) / n)
     return {label: statistics.median(t) for label, t in times.items()}
 
 
-def criterion_ns(name: str) -> float | None:
+def criterion_ns(name: str, updates_per_sample: int = 1) -> float | None:
     f = ROOT / "target" / "criterion" / "orientation" / name / "new" / "estimates.json"
     if not f.exists():
         return None
-    return json.loads(f.read_text())["median"]["point_estimate"] / CRITERION_SAMPLES
+    return json.loads(f.read_text())["median"]["point_estimate"] / (CRITERION_SAMPLES * updates_per_sample)
 
 
 def main() -> int:
@@ -100,15 +105,18 @@ def main() -> int:
         runs["imufusion: Ahrs.update (online, numpy rows)"] = (online_fusion, m)
     rows = interleaved_medians(runs, args.repeat)
 
-    for label, name in (("Rust: paper attitude filter alone (criterion)", "paper_attitude_filter"),
-                        ("Rust: hard-iron calibration alone (criterion)", "hard_iron_calibration"),
-                        ("Rust: paper method batch (criterion)", "paper_method_batch")):
-        ns = criterion_ns(name)
+    for label, name, per in (("Rust: paper attitude filter alone (criterion)", "paper_attitude_filter", 1),
+                             ("Rust: paper attitude filter, 7 sensors side by side, per update (criterion)",
+                              "paper_attitude_filter_7_sensors", SENSORS),
+                             ("Rust: hard-iron calibration alone (criterion)", "hard_iron_calibration", 1),
+                             ("Rust: paper method batch (criterion)", "paper_method_batch", 1)):
+        ns = criterion_ns(name, per)
         if ns is not None:
             rows[label] = ns
 
     print(f"BROAD {trial.name}: {n} samples at {rate:.1f} Hz; online paths on the first {m}; "
-          f"median of {args.repeat} interleaved runs (criterion's: its own run, just before)")
+          f"median of {args.repeat} interleaved runs (criterion's: its own run, just before); "
+          f"thread CPU time; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
     width = max(len(k) for k in rows)
     for label, ns in rows.items():
         print(f"  {label:<{width}}  {ns:9.1f} ns/sample")
@@ -124,6 +132,9 @@ def main() -> int:
     att = rows.get("Rust: paper attitude filter alone (criterion)")
     if att is not None:
         print(f"  paper attitude filter alone:                     {att:6.1f} ns  (goal ≤ 60)")
+    side = rows.get("Rust: paper attitude filter, 7 sensors side by side, per update (criterion)")
+    if side is not None:
+        print(f"  paper attitude filter, 7 side by side, per update: {side:5.1f} ns")
     return 0
 
 
