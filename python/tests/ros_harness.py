@@ -41,14 +41,14 @@ def fields(text: str) -> dict[str, str]:
 
 
 def echo_rate_hz(out: str) -> float:
-    """The rate [Hz] of the rows `rostopic echo -p` printed: 1 / the median interval between their
-    reception times (`%time`, ns). A scheduler stall on the loaded machine, in the publisher or in
-    rostopic, makes one long interval and bunches a few messages; the median is the steady cadence."""
+    """The rate [Hz] of the rows `rostopic echo -p` printed: their count over the time from the
+    first to the last reception (`%time`, ns); messages delayed by a stall of rostopic are still
+    counted, since they are queued, not lost."""
     lines = [line for line in out.splitlines() if line]
     assert len(lines) > 20, f"rostopic echo -p printed too little: {out[:500]}"
     k = lines[0].split(",").index("%time")
     t_s = np.array([int(line.split(",")[k]) for line in lines[1:]]) * 1e-9
-    return 1.0 / float(np.median(np.diff(t_s)))
+    return (len(t_s) - 1) / float(t_s[-1] - t_s[0])
 
 
 def wait_until(predicate, timeout_s: float, what: str, period_s: float = 0.02):

@@ -38,6 +38,7 @@ from .limits import parse_limits
 
 CALIBRATE_RETRY_S = 1.0
 ENABLE_RETRY_S = 0.2
+CATCH_UP_PERIODS = 5  # a loop later than this many ticks restarts its schedule instead
 
 
 class Arm:
@@ -292,8 +293,11 @@ class BaxterSide:
             t_next += dt_s
             delay = t_next - time.monotonic()
             if delay < 0:
+                # late (a loaded machine): catch up on a short stall, so the robot still gets
+                # rate_hz commands on average; after a long one, start the schedule afresh
                 self.overruns += 1
-                t_next = time.monotonic()
+                if -delay > CATCH_UP_PERIODS * dt_s:
+                    t_next = time.monotonic()
             else:
                 time.sleep(delay)
 
