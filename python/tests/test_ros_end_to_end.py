@@ -7,12 +7,14 @@ from __future__ import annotations
 
 import json
 import os
+import re
+import signal
 import threading
 import time
 
 import numpy as np
 import pytest
-from ros_harness import backend_for, echo_rate_hz, fields, ros, wait_until  # noqa: F401 - ros is a fixture
+from ros_harness import backend_for, fields, ros, wait_until  # noqa: F401 - ros is a fixture
 
 from hapsuit import _core
 from hapsuit.commands.demo import SIM_WARM_UP_S
@@ -54,7 +56,7 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
                     if r["engaged"] and hz is None:
                         # Debian's rostopic, while the arm is teleoperated: the command rate, and
                         # the suit's topics as decoded by an independent client
-                        hz = ros.popen_rostopic("echo", "-p", "-n", "500", topics.joint_command("right"))
+                        hz = ros.popen_rostopic("hz", "-w", "1000", topics.joint_command("right"))
                         echo = {t: ros.popen_rostopic("echo", "-n", "1", t) for t in (
                             "/hapsuit/right_arm/joint_states", "/hapsuit/imu/right_hand", "/tf",
                             "/hapsuit/right/hand_target", "/hapsuit/right_pinch/joint_states")}
@@ -74,6 +76,8 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
                 q_later = np.array(robot.read_state().arms["right"].q_rad)
             finally:
                 pipe.stop()
+                if hz is not None:
+                    hz.send_signal(signal.SIGINT)
         final = pipe.snapshot()
         ros.stop(sim)
         objects_line = [line for line in sim.stdout.read().splitlines() if line.startswith("objects: ")]
@@ -109,8 +113,11 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
     assert moved_m > 0.3 and ball["held_by"] is None  # carried and put down
 
     # Debian's rostopic: JointCommand at the configured 100 Hz, and the suit's topics decoded.
-    rate = echo_rate_hz(hz.communicate(timeout=10)[0])
-    print(f"rostopic echo {topics.joint_command('right')}: {rate:.1f} Hz")
+    # (rostopic hz, not echo -p: printing every row does not keep up on a machine this busy)
+    rates = [float(r) for r in re.findall(r"average rate: ([0-9.]+)", hz.communicate(timeout=10)[0])]
+    assert rates, "rostopic hz printed no rate"
+    print(f"rostopic hz {topics.joint_command('right')}: {rates[-1]:.1f} Hz")
+    rate = rates[-1]
     assert 90.0 < rate < 110.0
     out = {topic: proc.communicate(timeout=10)[0] for topic, proc in echo.items()}
     assert "right_theta1" in out["/hapsuit/right_arm/joint_states"]
