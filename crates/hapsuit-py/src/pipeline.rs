@@ -283,6 +283,10 @@ impl PyLivePipeline {
         let d = PyDict::new(py);
         d.set_item("t_s", now as f64 * 1e-6)?;
         d.set_item("ticks", p.view.ticks)?;
+        // The newest tick's time, and each board's clock then (below): the simulation's truth is
+        // on the boards' clocks.
+        let tick_us = p.view.t_us;
+        d.set_item("tick_t_us", tick_us)?;
         d.set_item("hold", p.view.hold.map(|h| h.describe()))?;
         d.set_item("hold_ticks", p.view.hold_ticks)?;
         d.set_item("estop", p.estop())?;
@@ -303,6 +307,7 @@ impl PyLivePipeline {
             e.set_item("battery_v", s.battery_v)?;
             e.set_item("last_seen_s", s.last_seen_us.map(|t| t as f64 * 1e-6))?;
             e.set_item("clock_synced", b.clock.map().is_some())?;
+            e.set_item("board_us_at_tick", b.clock.map().map(|m| m.host_to_board_us(tick_us)))?;
             // The clock map: its error bound from the shortest round trip, and the board's drift.
             e.set_item("clock_bound_us", b.clock.map().map(|m| m.asymmetry_bound_us))?;
             e.set_item("clock_drift_ppm", b.clock.map().map(|m| (m.rate - 1.0) * 1e6))?;
