@@ -13,7 +13,6 @@ import threading
 import time
 
 import numpy as np
-import pytest
 from ros_harness import backend_for, fields, ros, wait_until  # noqa: F401 - ros is a fixture
 
 from hapsuit import _core
@@ -62,10 +61,6 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
                             "/hapsuit/right/hand_target", "/hapsuit/right_pinch/joint_states")}
                     time.sleep(0.05)
                 calibration = pipe.snapshot()["calibration"]
-                if calibration["phase"] == "refused":
-                    # the live calibration's own problem (its tests are the calibration's), not
-                    # this chain's: reported as such rather than as a failure of the ROS side
-                    pytest.xfail(f"the live calibration refused the simulated subject's poses: {calibration['message']}")
                 assert calibration["phase"] == "done", calibration
                 # the suit's data has stopped: the pipeline holds and the arm stays where it is
                 wait_until(lambda: (pipe.snapshot()["hold"] or "").startswith("no fresh data"), 5,
