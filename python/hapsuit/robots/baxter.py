@@ -146,8 +146,11 @@ class BaxterBackend(RobotBackend):
             self._lock.notify_all()
 
     def _ready(self) -> bool:
+        """Enabled, its joints known, and the robot linked to our JointCommands (so a message
+        mismatch, found in that handshake, always comes before ready)."""
         st = self._state
         return bool(st and st["robot_live"] and st["robot"] and st["robot"]["enabled"]
+                    and st.get("commands_linked")
                     and all(st["arms"][s]["q_rad"] is not None for s in self._sides))
 
     def _wait_ready(self, timeout_s: float, after: int = 0) -> None:

@@ -252,7 +252,10 @@ class BaxterSide:
         return {"type": "state", "joints_age_s": now - self.t_joints, "robot_live": robot_live,
                 "robot": None if r is None else {"enabled": r.enabled, "stopped": r.stopped,
                                                  "error": r.error, "ready": r.ready},
-                "arms": arms, "published": dict(self.published), "overruns": self.overruns}
+                "arms": arms, "published": dict(self.published), "overruns": self.overruns,
+                # the robot has connected to each arm's JointCommand publisher: the handshake, MD5
+                # sum included, passed (a mismatch fails it and is reported instead)
+                "commands_linked": all(p.get_num_connections() > 0 for p in self.pub_cmd.values())}
 
     def _set_status(self, **status) -> None:
         if status != self.status:
