@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -13,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from hapsuit.robots.baxter import joint_limits
@@ -25,6 +27,28 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def fields(text: str) -> dict[str, str]:
+    """`key: value` lines of rostopic's YAML, later keys of the same name kept as key#2, ..."""
+    out: dict[str, str] = {}
+    for m in re.finditer(r"^[ \t]*(-?[ \t]*[A-Za-z_]+):[ \t]*(.*)$", text, re.M):
+        key = m.group(1).lstrip("- ").strip()
+        while key in out:
+            key += "#"
+        out[key] = m.group(2).strip().strip('"')
+    return out
+
+
+def echo_rate_hz(out: str) -> float:
+    """The rate [Hz] of the rows `rostopic echo -p` printed: their count over the time from the
+    first to the last reception (`%time`, ns); messages delayed by a stall of rostopic are still
+    counted, since they are queued, not lost."""
+    lines = [line for line in out.splitlines() if line]
+    assert len(lines) > 20, f"rostopic echo -p printed too little: {out[:500]}"
+    k = lines[0].split(",").index("%time")
+    t_s = np.array([int(line.split(",")[k]) for line in lines[1:]]) * 1e-9
+    return (len(t_s) - 1) / float(t_s[-1] - t_s[0])
 
 
 def wait_until(predicate, timeout_s: float, what: str, period_s: float = 0.02):

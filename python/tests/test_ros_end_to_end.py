@@ -13,8 +13,7 @@ import threading
 import time
 
 import numpy as np
-import pytest
-from ros_harness import backend_for, ros, wait_until  # noqa: F401 - ros is a fixture
+from ros_harness import backend_for, fields, ros, wait_until  # noqa: F401 - ros is a fixture
 
 from hapsuit import _core
 from hapsuit.commands.demo import SIM_WARM_UP_S
@@ -28,12 +27,6 @@ SEED = 1
 # object (the tennis ball): above it, down, pinch, lift, carry, put down, open (spec/sim-suit.md).
 SUIT_S = 56.0
 GRIPPER_STROKE_M = 0.1  # the simulated gripper's 0..100 %
-
-
-def _rate(out: str) -> float:
-    rates = [float(r) for r in re.findall(r"average rate: ([0-9.]+)", out)]
-    assert rates, f"rostopic hz printed no rate: {out}"
-    return rates[-1]
 
 
 def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
@@ -62,16 +55,12 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
                     if r["engaged"] and hz is None:
                         # Debian's rostopic, while the arm is teleoperated: the command rate, and
                         # the suit's topics as decoded by an independent client
-                        hz = ros.popen_rostopic("hz", "-w", "200", topics.joint_command("right"))
+                        hz = ros.popen_rostopic("hz", "-w", "1000", topics.joint_command("right"))
                         echo = {t: ros.popen_rostopic("echo", "-n", "1", t) for t in (
-                            "/hapsuit/right_arm/joint_states", "/hapsuit/imu/right_hand",
+                            "/hapsuit/right_arm/joint_states", "/hapsuit/imu/right_hand", "/tf",
                             "/hapsuit/right/hand_target", "/hapsuit/right_pinch/joint_states")}
                     time.sleep(0.05)
                 calibration = pipe.snapshot()["calibration"]
-                if calibration["phase"] == "refused":
-                    # the live calibration's own problem (its tests are the calibration's), not
-                    # this chain's: reported as such rather than as a failure of the ROS side
-                    pytest.xfail(f"the live calibration refused the simulated subject's poses: {calibration['message']}")
                 assert calibration["phase"] == "done", calibration
                 # the suit's data has stopped: the pipeline holds and the arm stays where it is
                 wait_until(lambda: (pipe.snapshot()["hold"] or "").startswith("no fresh data"), 5,
@@ -119,11 +108,18 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
     assert moved_m > 0.3 and ball["held_by"] is None  # carried and put down
 
     # Debian's rostopic: JointCommand at the configured 100 Hz, and the suit's topics decoded.
-    rate = _rate(hz.communicate(timeout=10)[0])
-    print(f"rostopic hz {topics.joint_command('right')}: {rate:.1f} Hz")
+    # (rostopic hz, not echo -p: printing every row does not keep up on a machine this busy)
+    rates = [float(r) for r in re.findall(r"average rate: ([0-9.]+)", hz.communicate(timeout=10)[0])]
+    assert rates, "rostopic hz printed no rate"
+    print(f"rostopic hz {topics.joint_command('right')}: {rates[-1]:.1f} Hz")
+    rate = rates[-1]
     assert 90.0 < rate < 110.0
-    for topic, proc in echo.items():
-        out = proc.communicate(timeout=10)[0]
-        assert "stamp" in out, f"{topic}: {out}"
+    out = {topic: proc.communicate(timeout=10)[0] for topic, proc in echo.items()}
+    assert "right_theta1" in out["/hapsuit/right_arm/joint_states"]
+    imu = fields(out["/hapsuit/imu/right_hand"])
+    assert imu["frame_id"] == "hapsuit/right_hand" and imu["angular_velocity_covariance"].startswith("[-1.0,")
+    assert fields(out["/hapsuit/right/hand_target"])["frame_id"] == "base"
+    assert fields(out["/tf"])["frame_id"] == "hapsuit/torso" and "hapsuit/right_forearm" in out["/tf"]
+    assert "right_pinch" in out["/hapsuit/right_pinch/joint_states"]
     # Holding once the suit's data stopped.
     np.testing.assert_allclose(q_later, q_held, atol=1e-3)

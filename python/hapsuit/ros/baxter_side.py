@@ -38,6 +38,7 @@ from .limits import parse_limits
 
 CALIBRATE_RETRY_S = 1.0
 ENABLE_RETRY_S = 0.2
+CATCH_UP_PERIODS = 5  # a loop later than this many ticks restarts its schedule instead
 
 
 class Arm:
@@ -251,7 +252,10 @@ class BaxterSide:
         return {"type": "state", "joints_age_s": now - self.t_joints, "robot_live": robot_live,
                 "robot": None if r is None else {"enabled": r.enabled, "stopped": r.stopped,
                                                  "error": r.error, "ready": r.ready},
-                "arms": arms, "published": dict(self.published), "overruns": self.overruns}
+                "arms": arms, "published": dict(self.published), "overruns": self.overruns,
+                # the robot has connected to each arm's JointCommand publisher: the handshake, MD5
+                # sum included, passed (a mismatch fails it and is reported instead)
+                "commands_linked": all(p.get_num_connections() > 0 for p in self.pub_cmd.values())}
 
     def _set_status(self, **status) -> None:
         if status != self.status:
@@ -292,8 +296,11 @@ class BaxterSide:
             t_next += dt_s
             delay = t_next - time.monotonic()
             if delay < 0:
+                # late (a loaded machine): catch up on a short stall, so the robot still gets
+                # rate_hz commands on average; after a long one, start the schedule afresh
                 self.overruns += 1
-                t_next = time.monotonic()
+                if -delay > CATCH_UP_PERIODS * dt_s:
+                    t_next = time.monotonic()
             else:
                 time.sleep(delay)
 
