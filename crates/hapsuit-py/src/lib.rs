@@ -20,10 +20,10 @@ mod teleop;
 // --- live system ---
 mod proto;
 mod pipeline;
-mod replay;
 mod py_backend;
 mod runtime;
 mod sim_suit;
+mod replay;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -43,9 +43,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- live system ---
     proto::register(m)?;
     pipeline::register(m)?;
-    replay::register(m)?;
     runtime::register(m)?;
     sim_suit::register(m)?;
+    replay::register(m)?;
 
     Ok(())
 }

@@ -188,7 +188,7 @@ impl PyLivePipeline {
     fn start(&self, py: Python<'_>, duration_s: Option<f64>) -> PyResult<()> {
         let udp = self.udp.lock().unwrap().take().ok_or_else(|| PyRuntimeError::new_err("the pipeline was already started"))?;
         let now = self.clock.now_us();
-        lock(py, &self.pipeline).start_calibration(now);
+        lock(py, &self.pipeline).calibration.start(now);
         let end = duration_s.map(|d| now + (d * 1e6) as i64);
         *self.thread.lock().unwrap() = Some(spawn(self.pipeline.clone(), udp, self.clock.clone(), end, self.stop.clone()));
         Ok(())

@@ -25,7 +25,7 @@ use super::body::{chain, solve_arm};
 use super::boards::{haptic_board, haptic_side, imu_segment, side_index};
 use super::record;
 use crate::recording::{Recorder, RecordingError};
-use super::calibrate::{LiveCalibration, LiveCalibrationParams};
+use super::calibrate::{LiveCalibration, LiveCalibrationParams, Phase};
 use super::sensor::SensorFilter;
 use super::teleop::Teleop;
 use crate::backend::{ArmState, RobotBackend};
@@ -168,6 +168,14 @@ pub struct Pipeline {
     pub view: TickView,
     /// The run's MCAP recording, if one is made ([`Pipeline::record_to`]).
     pub recorder: Option<Recorder>,
+    /// What a recording needs to replay the run: the receiver's session seed, the key's id, and
+    /// each sensor's IMU settings as last recorded; a write error of an operator event.
+    session_seed: u32,
+    key_id: String,
+    recorded_settings: [Option<hapsuit_proto::ImuSettings>; 7],
+    recording_error: Option<RecordingError>,
+    /// The calibration's phase after the last recorded tick.
+    phase_after_tick: Phase,
     robot_joint_names: [Vec<String>; 2],
     /// Newest datagram arrival whose samples a command used, per sensor [µs].
     arrival_us: [i64; 7],
@@ -184,12 +192,6 @@ pub struct Pipeline {
     last_tick_us: Option<i64>,
     /// Segments whose sensor the calibration mounted (the needed ones).
     needed: Vec<Segment>,
-    /// What a recording needs to replay the run: the receiver's session seed, the key's id, and
-    /// each sensor's IMU settings as last recorded.
-    session_seed: u32,
-    key_id: String,
-    recorded_settings: [Option<hapsuit_proto::ImuSettings>; 7],
-    recording_error: Option<RecordingError>,
     /// The back end's arms (left, right): an arm not in use is never read, engaged or commanded.
     in_use: [bool; 2],
 }
@@ -210,6 +212,7 @@ impl Pipeline {
         urdf_text: &str,
         backend: Box<dyn RobotBackend>,
     ) -> Result<Self, PipelineError> {
+        let key_id = crate::replay::params::key_id(&key);
         // Live, the suit has just been switched on: its magnetometers' offsets are unknown (and
         // may be large), so hapsuit's filter learns them from power-on unless told otherwise.
         let mut filter_params = params.filter_params.clone();
@@ -218,7 +221,6 @@ impl Pipeline {
         }
         let est = build(params.method, &filter_params).map_err(PipelineError::Filter)?;
         let teleop = Teleop::baxter(urdf_text, &params.human, params.table_z_m, 1.0 / params.rate_hz)?;
-        let key_id = crate::replay::params::key_id(&key);
         let sides = backend.sides();
         Ok(Self {
             in_use: Side::BOTH.map(|s| sides.contains(&s)),
@@ -232,6 +234,11 @@ impl Pipeline {
             pinch: [PinchView::default(); 2],
             view: TickView::default(),
             recorder: None,
+            session_seed,
+            key_id,
+            recorded_settings: [None; 7],
+            recording_error: None,
+            phase_after_tick: Phase::Idle,
             arrival_us: [i64::MIN; 7],
             session: [0; 7],
             estop: false,
@@ -243,10 +250,6 @@ impl Pipeline {
             prev_x_g_m: [None; 2],
             last_tick_us: None,
             needed: Vec::with_capacity(7),
-            session_seed,
-            key_id,
-            recorded_settings: [None; 7],
-            recording_error: None,
             params,
         })
     }
@@ -286,13 +289,6 @@ impl Pipeline {
     pub fn clutch_press(&mut self) {
         self.clutch_pressed = true;
         self.record_event(serde_json::json!({"event": "clutch"}));
-    }
-
-    /// Starts (or restarts) the live calibration at `now_us` (recorded, unlike a direct
-    /// `calibration.start`, so that a replay starts it at the same place).
-    pub fn start_calibration(&mut self, now_us: i64) {
-        self.calibration.start(now_us);
-        self.record_event(serde_json::json!({"event": "calibration_start", "t_us": now_us}));
     }
 
     /// An operator's command into the recording, stamped with the newest tick's time; a write
@@ -391,6 +387,11 @@ impl Pipeline {
             return Err(e.into());
         }
         if let Some(rec) = &mut self.recorder {
+            // A calibration (re)started since the last tick (`calibration.start` acts only here).
+            if let (true, Phase::WarmUp { until_us }) = (self.calibration.phase != self.phase_after_tick, &self.calibration.phase) {
+                let start_us = until_us - (self.calibration.params.warm_up_s * 1e6) as i64;
+                record::event(rec, now_us, &serde_json::json!({"event": "calibration_start", "t_us": start_us}))?;
+            }
             record::tick(rec, now_us, self.view.ticks)?;
         }
         self.receiver.poll(now_us);
@@ -401,6 +402,7 @@ impl Pipeline {
         self.calibration.tick(now_us, &self.sensors);
         if let (Some(rec), Some(before)) = (&mut self.recorder, &phase_before) {
             record::calibration_step(rec, now_us, before, &self.calibration.phase, self.calibration.result.as_ref())?;
+            self.phase_after_tick.clone_from(&self.calibration.phase);
         }
         if !had_calibration && self.calibration.result.is_some() && self.params.engage_after_calibration {
             self.clutch_pressed = true;
