@@ -1,4 +1,5 @@
-"""`hapsuit demo` end to end on the scaled clock (×1.5, its default: about 55 s): the simulated suit in its own
+"""`hapsuit demo` end to end in real time (×1: about 80 s; a faster clock shrinks the 100 ms
+staleness limit in real time, and on a loaded machine one stall then holds the robot for good): the simulated suit in its own
 process streams to the live pipeline, which calibrates from the operator's own N/T/F protocol
 (hard-iron offsets of 10–40 µT included), engages through the clutch and teleoperates the simulated
 Baxter. The summary (--json) must show the calibration done with small residuals, the wrist and
@@ -17,7 +18,7 @@ PLACED = ("tennis_ball", "small_plastic_bottle")
 def test_the_demo_calibrates_tracks_the_truth_and_places_objects(tmp_path):
     out = tmp_path / "demo"
     summary_path = tmp_path / "summary.json"
-    cmd = [sys.executable, "-m", "hapsuit.cli", "demo", "--out", str(out), "--clock-scale", "1.5", "--json", str(summary_path)]
+    cmd = [sys.executable, "-m", "hapsuit.cli", "demo", "--out", str(out), "--clock-scale", "1", "--json", str(summary_path)]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=150)
     assert summary_path.exists(), f"no summary (rc {r.returncode}): {r.stdout[-2000:]} {r.stderr[-2000:]}"
     s = json.loads(summary_path.read_text())
