@@ -1,6 +1,6 @@
 """`hapsuit demo` end to end in real time (×1: about 80 s; a faster clock shrinks the 100 ms
-staleness limit in real time, and on a loaded machine one stall then holds the robot for good): the simulated suit in its own
-process streams to the live pipeline, which calibrates from the operator's own N/T/F protocol
+staleness limit in real time, and on a loaded machine one stall then holds the robot for good):
+the simulated suit in its own process streams to the live pipeline, which calibrates from the operator's own N/T/F protocol
 (hard-iron offsets of 10–40 µT included), engages through the clutch and teleoperates the simulated
 Baxter. The summary (--json) must show the calibration done with small residuals, the wrist and
 finger estimates close to the simulation's truth, and objects placed by the paper's criteria."""
