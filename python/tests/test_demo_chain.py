@@ -11,8 +11,8 @@ import json
 import subprocess
 import sys
 
-# Objects the chain places today; the glass (0.85, −0.55) is not yet grasped (see the report).
-PLACED = ("tennis_ball", "small_plastic_bottle")
+# Every object of the shipped scene.
+PLACED = ("tennis_ball", "small_plastic_bottle", "glass")
 
 
 def test_the_demo_calibrates_tracks_the_truth_and_places_objects(tmp_path):
