@@ -1,13 +1,13 @@
 // The page in real headless chromium against the real chain (tests/live_server.py): the simulated
 // suit's nine boards on UDP → the live pipeline → the simulated Baxter, on one scaled clock. Every
 // board shows connected; the wizard shows the magnetometer calibration, then the poses, and ends
-// calibrated (or shows the refusal and retries the pose it names); a calibration is saved and
+// calibrated with each sensor's residual (the later tests run on that calibration); it is saved and
 // loaded; what the 3-D view draws is the state the server sent (within 1 mm); a recording starts,
 // stops and is listed; the emergency stop holds the simulated robot. Screenshots in web/test-artifacts/.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
-import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync, existsSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, rmSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { fileURLToPath } from 'node:url';
 import path from 'node:path';
@@ -70,7 +70,7 @@ test('every board of the suit is listed as connected', async () => {
   await page.screenshot({ path: path.join(artefacts, 'dashboard-boards.png') });
 });
 
-test('the wizard shows each sensor\'s magnetometer calibration, then the N-, T- and F-poses, and ends', async () => {
+test('the wizard shows each sensor\'s magnetometer calibration, then the N-, T- and F-poses, and calibrates', async () => {
   const stages = [];
   const magcal = [];
   let s;
@@ -86,8 +86,8 @@ test('the wizard shows each sensor\'s magnetometer calibration, then the N-, T- 
     await page.waitForTimeout(100);
   }
   const order = stages.filter((x) => ['warm_up', 'n', 't', 'f', 'done', 'refused'].includes(x));
-  assert.deepEqual(order.slice(0, 4), ['warm_up', 'n', 't', 'f'], `stages seen: ${stages}`);
-  assert.ok(['done', 'refused'].includes(order.at(-1)), `stages seen: ${stages}`);
+  const { message } = (await state()).calibration;
+  assert.deepEqual(order, ['warm_up', 'n', 't', 'f', 'done'], `stages seen: ${stages} (${message})`);
   // The bars are the pipeline's progress, one per IMU; they only grow, and the turning arms get there.
   assert.ok(magcal.length > 5);
   for (const m of magcal) {
@@ -102,44 +102,14 @@ test('the wizard shows each sensor\'s magnetometer calibration, then the N-, T- 
   assert.ok(IMUS.filter((n) => last[n] === 1).length >= 3, `magnetometer calibrations at the end of the warm-up: ${JSON.stringify(last)}`);
   await page.screenshot({ path: path.join(artefacts, 'dashboard-calibration.png') });
 
-  const text = await page.textContent('#cal-stage');
-  if (order.at(-1) === 'done') {
-    assert.match(text, /^calibrated/);
-    const residuals = await page.$$eval('#cal-residuals tbody tr', (trs) => trs.map((tr) => tr.dataset.sensor));
-    assert.deepEqual(residuals.sort(), [...IMUS].sort());
-    assert.equal(await page.isDisabled('#cal-retry'), true);
-    return;
-  }
-  // Refused: the page names the sensor and the pose; Retry redoes that pose alone.
-  const { message } = (await state()).calibration;
-  const m = message.match(/^(\w+): the ([NTF])-pose differs/);
-  assert.ok(m, `refusal message: ${message}`);
-  assert.ok(text.includes(message) && (await page.getAttribute('#cal-stage', 'class')) === 'bad');
-  const reply = await command('#cal-retry');
-  assert.equal(reply.ok, true, reply.message);
-  assert.match(reply.message, new RegExp(`redo the ${m[2]}-pose`));
-  await page.waitForFunction((p) => document.getElementById('cal-stage').dataset.stage === p, m[2].toLowerCase(), { timeout: 5000 });
-  assert.match(await page.textContent('#cal-stage'), new RegExp(`^${m[2]}-pose — .* s: hold the ${m[2]}-pose still`));
-  await page.screenshot({ path: path.join(artefacts, 'dashboard-retry.png') });
+  // Calibrated: the page says so, lists the 7 sensors' residuals, and has nothing to retry.
+  assert.match(await page.textContent('#cal-stage'), /^calibrated/);
+  const residuals = await page.$$eval('#cal-residuals tbody tr', (trs) => trs.map((tr) => tr.dataset.sensor));
+  assert.deepEqual(residuals.sort(), [...IMUS].sort());
+  assert.equal(await page.isDisabled('#cal-retry'), true);
 });
 
-// The tests from here on need a calibration: the protocol's, or when the live calibration refused
-// the simulated subject, a made-up one loaded through the page (heading and mountings the file's;
-// the chain runs on it all the same).
-async function ensureCalibrated() {
-  if ((await state()).calibration.stage === 'done') return;
-  const dir = path.join(out, 'calibrations');
-  mkdirSync(dir, { recursive: true });
-  const mountings = Object.fromEntries(IMUS.map((n) => [n, [1, 0, 0, 0]]));
-  writeFileSync(path.join(dir, 'made-up.json'), JSON.stringify({ format: 'hapsuit-calibration/1', heading_rad: 0.3, mountings, residuals: {} }));
-  await page.fill('#cal-name', 'made-up');
-  const loaded = await command('#cal-load');
-  assert.equal(loaded.ok, true, loaded.message);
-  await page.waitForFunction(() => window.hapsuit.state.calibration.stage === 'done', null, { timeout: 5000 });
-}
-
 test('the drawn skeleton, sensors and robot are the state the server sent, within 1 mm', async () => {
-  await ensureCalibrated();
   await page.waitForFunction(() => Object.keys(window.hapsuit.state.human.points_torso_m).length === 10
     && window.hapsuit.state.human.sensors.length === 7, null, { timeout: 10000 });
   const moved = { human: 0, robot: 0 };
