@@ -88,7 +88,9 @@ test('the wizard shows each sensor\'s magnetometer calibration, then the N-, T- 
   const order = stages.filter((x) => ['warm_up', 'n', 't', 'f', 'done', 'refused'].includes(x));
   const { message } = (await state()).calibration;
   assert.deepEqual(order, ['warm_up', 'n', 't', 'f', 'done'], `stages seen: ${stages} (${message})`);
-  // The bars are the pipeline's progress, one per IMU; they only grow, and the turning arms get there.
+  // The bars are the pipeline's progress, one per IMU; they start short of full, only grow, and
+  // every sensor's offset is learned by the end of the warm-up (the torso's too, which turns round
+  // and bends but never tips over).
   assert.ok(magcal.length > 5);
   for (const m of magcal) {
     assert.deepEqual(Object.keys(m.bars).sort(), [...IMUS].sort());
@@ -98,8 +100,9 @@ test('the wizard shows each sensor\'s magnetometer calibration, then the N-, T- 
     const p = magcal.map((m) => m.bars[name]);
     assert.ok(p.every((v, i) => i === 0 || v >= p[i - 1]), `${name}: ${p}`);
   }
+  assert.ok(IMUS.some((n) => magcal[0].bars[n] < 1), `full from the start: ${JSON.stringify(magcal[0].bars)}`);
   const last = magcal.at(-1).bars;
-  assert.ok(IMUS.filter((n) => last[n] === 1).length >= 3, `magnetometer calibrations at the end of the warm-up: ${JSON.stringify(last)}`);
+  assert.deepEqual(IMUS.filter((n) => last[n] !== 1), [], `magnetometer calibrations at the end of the warm-up: ${JSON.stringify(last)}`);
   await page.screenshot({ path: path.join(artefacts, 'dashboard-calibration.png') });
 
   // Calibrated: the page says so, lists the 7 sensors' residuals, and has nothing to retry.

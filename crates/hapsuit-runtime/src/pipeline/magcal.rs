@@ -4,8 +4,12 @@
 //!   the converged σ_c, on a log scale (P shrinks geometrically with informative readings):
 //!   progress = ln(σ₀/σ)/ln(σ₀/σ_c), σ = the largest offset component's standard deviation;
 //!   1 only once the filter says it converged (which also checks the implied field strength).
-//! - hapsuit: the sensor's turning so far, the smallest eigenvalue of I − M̄ᵀM̄, against the
-//!   turning after which offset and field are fitted together (`hard_iron_excitation_min`).
+//! - hapsuit: 1 once the hard-iron calibration has learned an offset (`HardIron::learned`, the
+//!   first learning of `hard_iron_from_power_on`, which a torso reaches too: it turns round and
+//!   bends, but never tips over, so its turning about all axes would stay at a few per cent).
+//!   Until then, and without the first learning, the sensor's turning so far, the smallest
+//!   eigenvalue of I − M̄ᵀM̄, against the turning after which offset and field are fitted
+//!   together (`hard_iron_excitation_min`); below 1 while the first learning waits for its fit.
 //!   That turning is within the fit's memory and falls again when the sensor stops turning, but
 //!   what was learned stays: [`MagcalProgress`] keeps the best each sensor has reached.
 
@@ -52,7 +56,13 @@ pub fn magcal_progress(estimator: &Estimator) -> Option<f64> {
             if !(p.hard_iron_enabled && p.mag_enabled) {
                 return None;
             }
-            Some((f.hard_iron().excitation() / p.hard_iron_excitation_min).clamp(0.0, 1.0))
+            let hard_iron = f.hard_iron();
+            if hard_iron.learned() {
+                return Some(1.0);
+            }
+            let turned = (hard_iron.excitation() / p.hard_iron_excitation_min).clamp(0.0, 1.0);
+            // From power-on, only the first learning's accepted fit completes the calibration.
+            Some(if p.hard_iron_from_power_on { turned.min(0.99) } else { turned })
         }
     }
 }
@@ -141,6 +151,39 @@ mod tests {
         assert!(now < best[0].unwrap(), "still for a minute: the turning within the memory fell ({now})");
         assert_eq!(best[1], None);
         assert!(best[2..].iter().all(|p| *p == Some(0.0)), "sensors without readings: {best:?}");
+    }
+
+    /// A torso's motion (`hard_iron_from_power_on`, as in the live pipeline): it turns round
+    /// and bends forward and sideways, but never tips over, so the sensor's turning about all
+    /// axes stays well short of `hard_iron_excitation_min`; the first learning finds the offset
+    /// all the same, and the bar is full exactly once it has.
+    #[test]
+    fn a_torso_that_never_tips_over_completes_once_its_offset_is_learned() {
+        let params = Params::new().with("hard_iron_from_power_on", true);
+        let mut est = build(Method::Hapsuit, &params).unwrap();
+        let (b_earth_ut, offset_ut, g) = (Vector3::new(20.0, 0.0, -40.0), Vector3::new(-28.0, 17.0, 22.0), Vector3::new(0.0, 0.0, 9.81));
+        let (mut learned_at, mut before, mut turned_max) = (None, vec![], 0.0_f64);
+        for k in 0..6000 {
+            let t = k as f64 * 0.01;
+            // Yaw swinging ±80°, leaning up to 11° forward and 6° sideways.
+            let q = UnitQuaternion::from_euler_angles(0.1 * (0.9 * t).sin(), 0.2 * (0.5 * t).sin().abs(), 1.4 * (0.3 * t).sin());
+            let q_next = UnitQuaternion::from_euler_angles(0.1 * (0.9 * (t + 0.01)).sin(), 0.2 * (0.5 * (t + 0.01)).sin().abs(), 1.4 * (0.3 * (t + 0.01)).sin());
+            let w = (q.inverse() * q_next).scaled_axis() / 0.01;
+            est.update(&w, &q.inverse_transform_vector(&g), Some(&(q.inverse_transform_vector(&b_earth_ut) + offset_ut)), 0.01);
+            let Estimator::Hapsuit(f) = &est else { unreachable!() };
+            let p = magcal_progress(&est).unwrap();
+            assert_eq!(p == 1.0, f.hard_iron().learned(), "at {t} s: progress {p}");
+            turned_max = turned_max.max(f.hard_iron().excitation() / f.params().hard_iron_excitation_min);
+            match learned_at {
+                None if p == 1.0 => learned_at = Some(t),
+                None => before.push(p),
+                Some(_) => {}
+            }
+        }
+        let at = learned_at.expect("the torso's offset was never learned");
+        assert!(at < 40.0 && !before.is_empty() && before.iter().all(|p| *p < 1.0), "learned at {at} s");
+        // The turning alone would never have filled the bar.
+        assert!(turned_max < 0.5, "the torso turned about all axes ({turned_max})");
     }
 
     #[test]
