@@ -1,12 +1,13 @@
 """The dashboard's server and its live source: a page that does not acknowledge gets no backlog
 (only the newest state, once), commands are checked, and the operator's file commands (saved
 calibrations, recordings) work on a real ``LivePipeline``. The page itself is tested in chromium
-(web/tests/dashboard.test.mjs)."""
+(web/tests/dashboard.test.mjs). The boards' clock drift is checked against the simulated suit's."""
 
 from __future__ import annotations
 
 import asyncio
 import json
+import threading
 import time
 
 import aiohttp
@@ -14,11 +15,12 @@ import numpy as np
 import pytest
 
 from hapsuit import _core
+from hapsuit.commands.demo import scene_objects
 from hapsuit.dashboard import Dashboard
 from hapsuit.dashboard.live_source import BOARD_NAMES, LiveSource
 from hapsuit.dashboard.scene_state import Subject, human_points_torso_m, sensors_torso
 from hapsuit.dashboard.server import ACK
-from hapsuit.robot import baxter_urdf_path, read_urdf
+from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
 
 SEGMENTS = ["torso", "left_upperarm", "left_forearm", "left_hand", "right_upperarm", "right_forearm", "right_hand"]
 
@@ -154,3 +156,28 @@ def test_a_recording_starts_stops_and_is_listed(source, tmp_path):
     rec = source.snapshot()["recording"]
     assert rec["active"] is False and rec["files"] == [path.rsplit("/", 1)[-1]]
     assert source.pipe.recording is not None
+
+
+def test_the_boards_clock_drift_is_the_simulated_boards(tmp_path):
+    """The status table's drift is the board clock's against the host's, as the simulated suit
+    draws it (within ±50 ppm): same sign, within 30 ppm after 30 s of pings (before, the table
+    showed the host's rate against the board's, the opposite sign)."""
+    key, urdf, scene = bytes(range(32)), read_urdf(baxter_urdf_path()), assets_dir() / "scenes" / "pick_place.toml"
+    pipe = _core.LivePipeline(urdf, key, port=0, clock_scale=3.0, objects=scene_objects(scene), host="127.0.0.1",
+                              lengths_m=_core.sim_suit_subject_lengths(1))
+    pipe.start(None)
+    report = {}
+    suit = threading.Thread(target=lambda: report.update(_core.sim_suit(
+        host="127.0.0.1", port=pipe.port, key=key, scene_toml=scene.read_text(), urdf_text=urdf, seed=1,
+        clock_scale=3.0, duration_s=30.0)))
+    suit.start()
+    source = LiveSource(pipe, record_dir=tmp_path / "rec", calibration_dir=tmp_path / "cal")
+    shown = {}
+    while suit.is_alive():
+        shown = {b["id"]: b["clock_drift_ppm"] for b in source.snapshot()["boards"]}
+        time.sleep(0.2)
+    pipe.stop()
+    truth = {BOARD_NAMES[b["board_id"]][0]: b["clock_drift_ppm"] for b in report["boards"]}
+    assert set(truth) == set(BOARD_NAMES[i][0] for i in BOARD_NAMES)
+    for name, true_ppm in truth.items():
+        assert shown[name] == pytest.approx(true_ppm, abs=30.0), f"{name}: shown {shown[name]} ppm, true {true_ppm} ppm"

@@ -310,7 +310,7 @@ impl PyLivePipeline {
             e.set_item("board_us_at_tick", b.clock.map().map(|m| m.host_to_board_us(tick_us)))?;
             // The clock map: its error bound from the shortest round trip, and the board's drift.
             e.set_item("clock_bound_us", b.clock.map().map(|m| m.asymmetry_bound_us))?;
-            e.set_item("clock_drift_ppm", b.clock.map().map(|m| (m.rate - 1.0) * 1e6))?;
+            e.set_item("clock_drift_ppm", b.clock.map().map(|m| m.board_drift_ppm()))?;
             boards.append(e)?;
         }
         d.set_item("boards", boards)?;
