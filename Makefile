@@ -90,7 +90,7 @@ chromium:
 # The page in headless chromium (node's test runner); screenshots land in web/test-artifacts/.
 .PHONY: test-web
 test-web: install web chromium
-	cd web && HAPSUIT_PYTHON=$(PY) node --test tests/
+	cd web && HAPSUIT_PYTHON=$(PY) node --test --test-concurrency=1 tests/
 
 # --- ROS 1, Baxter (issue 9) ---
 # Debian's ROS 1 packages (../shared/notes/ros1-debian.md), installed only when missing, and the

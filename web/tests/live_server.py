@@ -4,7 +4,8 @@ simulated Baxter), served by the dashboard, all on one scaled clock. Prints the 
 on its first line; starts the pipeline and the suit at the first line read from stdin (so the
 page sees the whole protocol), then serves until stdin closes.
 
-Usage: live_server.py OUT_DIR [CLOCK_SCALE]   (recordings and calibrations go in OUT_DIR)"""
+Usage: live_server.py OUT_DIR [CLOCK_SCALE [MAX_POSE_MISFIT_DEG]]   (recordings and calibrations go
+in OUT_DIR; a strict misfit limit makes the calibration refuse a pose)"""
 
 import os
 import sys
@@ -20,13 +21,13 @@ from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
 SEED = 1
 
 
-def main(out: Path, clock_scale: float) -> None:
+def main(out: Path, clock_scale: float, max_pose_misfit_deg: float | None) -> None:
     key = os.urandom(32)
     urdf = read_urdf(baxter_urdf_path())
     scene = assets_dir() / "scenes" / "pick_place.toml"
     pipe = _core.LivePipeline(urdf, key, port=0, clock_scale=clock_scale, objects=scene_objects(scene),
                               lengths_m=_core.sim_suit_subject_lengths(SEED), host="127.0.0.1",
-                              warm_up_s=SIM_WARM_UP_S)
+                              warm_up_s=SIM_WARM_UP_S, max_pose_misfit_deg=max_pose_misfit_deg)
     dash = Dashboard(LiveSource(pipe, record_dir=out / "recordings", calibration_dir=out / "calibrations"), port=0)
     handle = dash.start_in_thread()
     print(dash.url, flush=True)
@@ -42,4 +43,5 @@ def main(out: Path, clock_scale: float) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]), float(sys.argv[2]) if len(sys.argv) > 2 else 4.0)
+    main(Path(sys.argv[1]), float(sys.argv[2]) if len(sys.argv) > 2 else 4.0,
+         float(sys.argv[3]) if len(sys.argv) > 3 else None)

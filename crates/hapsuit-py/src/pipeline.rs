@@ -82,8 +82,9 @@ impl PyLivePipeline {
     /// forearm, hand, shoulder width. `robot`: `"sim"` (the default, the simulated Baxter, whose
     /// table holds `objects`) or a Python back end (`hapsuit.robots.base.RobotBackend`, e.g.
     /// `BaxterBackend`; then `objects` must be empty: a real robot's table is not modelled).
+    /// `max_pose_misfit_deg`: the calibration's limit on a pose's misfit (None: the default).
     #[new]
-    #[pyo3(signature = (urdf_text, key, port = 0, clock_scale = None, objects = vec![], lengths_m = [0.30, 0.25, 0.18, 0.38], method = "hapsuit", host = "0.0.0.0", warm_up_s = None, robot = None))]
+    #[pyo3(signature = (urdf_text, key, port = 0, clock_scale = None, objects = vec![], lengths_m = [0.30, 0.25, 0.18, 0.38], method = "hapsuit", host = "0.0.0.0", warm_up_s = None, robot = None, max_pose_misfit_deg = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         urdf_text: &str,
@@ -96,6 +97,7 @@ impl PyLivePipeline {
         host: &str,
         warm_up_s: Option<f64>,
         robot: Option<Bound<'_, PyAny>>,
+        max_pose_misfit_deg: Option<f64>,
     ) -> PyResult<Self> {
         let key: [u8; 32] = key.try_into().map_err(|_| PyValueError::new_err(format!("the suit key must be 32 bytes, got {}", key.len())))?;
         let clock = match clock_scale {
@@ -109,6 +111,12 @@ impl PyLivePipeline {
                 return Err(PyValueError::new_err(format!("warm_up_s must be finite and >= 0, got {w}")));
             }
             params.calibration.warm_up_s = w;
+        }
+        if let Some(m) = max_pose_misfit_deg {
+            if !(m.is_finite() && m > 0.0) {
+                return Err(PyValueError::new_err(format!("max_pose_misfit_deg must be finite and > 0, got {m}")));
+            }
+            params.calibration.fit.max_pose_misfit_deg = m;
         }
         let python_robot = match robot {
             Some(r) if r.extract::<String>().ok().as_deref() != Some("sim") => {
