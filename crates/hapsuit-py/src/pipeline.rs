@@ -82,8 +82,9 @@ impl PyLivePipeline {
     /// forearm, hand, shoulder width. `robot`: `"sim"` (the default, the simulated Baxter, whose
     /// table holds `objects`) or a Python back end (`hapsuit.robots.base.RobotBackend`, e.g.
     /// `BaxterBackend`; then `objects` must be empty: a real robot's table is not modelled).
+    /// `max_pose_misfit_deg`: the calibration's limit on a pose's misfit (None: the default).
     #[new]
-    #[pyo3(signature = (urdf_text, key, port = 0, clock_scale = None, objects = vec![], lengths_m = [0.30, 0.25, 0.18, 0.38], method = "hapsuit", host = "0.0.0.0", warm_up_s = None, robot = None))]
+    #[pyo3(signature = (urdf_text, key, port = 0, clock_scale = None, objects = vec![], lengths_m = [0.30, 0.25, 0.18, 0.38], method = "hapsuit", host = "0.0.0.0", warm_up_s = None, robot = None, max_pose_misfit_deg = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         urdf_text: &str,
@@ -96,6 +97,7 @@ impl PyLivePipeline {
         host: &str,
         warm_up_s: Option<f64>,
         robot: Option<Bound<'_, PyAny>>,
+        max_pose_misfit_deg: Option<f64>,
     ) -> PyResult<Self> {
         let key: [u8; 32] = key.try_into().map_err(|_| PyValueError::new_err(format!("the suit key must be 32 bytes, got {}", key.len())))?;
         let clock = match clock_scale {
@@ -109,6 +111,12 @@ impl PyLivePipeline {
                 return Err(PyValueError::new_err(format!("warm_up_s must be finite and >= 0, got {w}")));
             }
             params.calibration.warm_up_s = w;
+        }
+        if let Some(m) = max_pose_misfit_deg {
+            if !(m.is_finite() && m > 0.0) {
+                return Err(PyValueError::new_err(format!("max_pose_misfit_deg must be finite and > 0, got {m}")));
+            }
+            params.calibration.fit.max_pose_misfit_deg = m;
         }
         let python_robot = match robot {
             Some(r) if r.extract::<String>().ok().as_deref() != Some("sim") => {
@@ -310,7 +318,7 @@ impl PyLivePipeline {
             e.set_item("board_us_at_tick", b.clock.map().map(|m| m.host_to_board_us(tick_us)))?;
             // The clock map: its error bound from the shortest round trip, and the board's drift.
             e.set_item("clock_bound_us", b.clock.map().map(|m| m.asymmetry_bound_us))?;
-            e.set_item("clock_drift_ppm", b.clock.map().map(|m| (m.rate - 1.0) * 1e6))?;
+            e.set_item("clock_drift_ppm", b.clock.map().map(|m| m.board_drift_ppm()))?;
             boards.append(e)?;
         }
         d.set_item("boards", boards)?;
