@@ -21,7 +21,7 @@ KEY_LEN = 32
 _SUIT_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
 
 
-class PairingError(Exception):
+class PairingError(ValueError):
     """A suit could not be paired, or its key not read; the message says which file and why."""
 
 

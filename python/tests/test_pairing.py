@@ -72,3 +72,12 @@ def test_the_core_reads_what_pairing_writes():
     key = pairing.new_key()
     pairing.write_key(pairing.key_path("s"), key)
     assert _core.parse_suit_key(pairing.key_path("s").read_text()) == key
+
+
+@pytest.mark.parametrize("argv", [["run", "--suit", "unpaired"], ["replay", "any.mcap", "--suit", "unpaired"]])
+def test_commands_needing_an_unpaired_suit_say_so_in_one_line(argv, capsys):
+    assert main(argv) != 0
+    err = capsys.readouterr()
+    text = " ".join((err.err + err.out).split())  # rich may wrap the line
+    assert "unpaired.key: no key (pair the suit first" in text
+    assert "Traceback" not in text

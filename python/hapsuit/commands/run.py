@@ -132,7 +132,11 @@ def _new_errors(what: str, source, seen: int, console: Console) -> int:
 
 
 def _run(args, console: Console, robot) -> int:
-    pipe = build_pipeline(args, robot)
+    try:
+        pipe = build_pipeline(args, robot)
+    except ValueError as e:  # no key, a bad --objects, ...
+        print(f"hapsuit run: {e}", file=sys.stderr)
+        return 2
     console.print(f"listening for the suit on UDP port {pipe.port}")
     recording = None
     if args.record:
