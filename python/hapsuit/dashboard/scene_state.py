@@ -5,12 +5,11 @@ frame from the URDF. The page draws the same state; its tests compare the two (s
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from hapsuit import _core
 from hapsuit.robot import RobotModel, baxter_urdf_path
+from hapsuit.teleop_session import Subject  # the operator's lengths, as sessions give them
 
 #: The Baxter links whose origins the dashboard reports (each arm), drawn and checked by the tests.
 BAXTER_LINKS = ("upper_shoulder", "lower_shoulder", "upper_elbow", "lower_elbow", "upper_forearm",
@@ -21,14 +20,6 @@ TRUNK_DRAWN_M = 0.5
 TORSO_SENSOR_DRAWN_M = (0.10, 0.0, -0.15)
 #: Each arm segment's sensor is drawn midway between the segment's two ends.
 SEGMENT_ENDS = {"upperarm": ("shoulder", "elbow"), "forearm": ("elbow", "wrist"), "hand": ("wrist", "hand")}
-
-
-@dataclass(frozen=True)
-class Subject:
-    upperarm_length_m: float = 0.30
-    forearm_length_m: float = 0.26
-    hand_length_m: float = 0.18
-    shoulder_width_m: float = 0.36
 
 
 def _rotate(q_wxyz, v) -> np.ndarray:
