@@ -77,3 +77,29 @@ def test_the_proxy_forwards_both_ways_loses_what_it_is_told_and_attacks_from_the
     assert report["to_board"]["forwarded"] == 1
     assert report["attacks"]["wrong_key"] > 100
     assert len(senders) == 1, "the forgeries come from the board's own address (the proxy's socket for it)"
+
+
+@pytest.mark.parametrize("settings, message", [
+    (dict(to_host={"los": 0.1}), r"^to_host: unknown field `los`, expected one of `loss`, "),
+    (dict(to_board={"loss": "high"}), r"^to_board: "),
+    (dict(attacks={"flood": 10.0}), r"^attacks: unknown field `flood`, expected one of .*`flood_per_s`"),
+])
+def test_the_proxy_refuses_settings_it_does_not_know_naming_what_it_expected(settings, message):
+    from hapsuit import _core
+
+    with pytest.raises(ValueError, match=message):
+        _core.FaultProxy(host="127.0.0.1", port=9, duration_s=0.1, **settings)
+
+
+def test_the_proxy_takes_the_settings_it_is_given_and_accounts_for_every_direction_and_attack():
+    from hapsuit import _core
+
+    proxy = _core.FaultProxy(host="127.0.0.1", port=9, duration_s=0.05, to_host={"loss": 0.1, "delay_ms": 5},
+                             attacks={"replay_per_s": 1.0})
+    proxy.start()
+    report = proxy.join()
+    assert set(report) == {"duration_s", "listen", "boards", "to_host", "to_board", "attacks"}
+    assert report["listen"] == f"127.0.0.1:{proxy.listen_port}" and report["boards"] == []
+    assert set(report["to_host"]) == {"received", "forwarded", "lost", "lost_in_bursts", "duplicated", "reordered", "blacked_out"}
+    assert set(report["attacks"]) == {"replay", "bit_flip", "wrong_key", "random", "flood"}
+    assert report["duration_s"] >= 0.049  # it runs its duration (at least; a stall may add to it)

@@ -12,9 +12,12 @@
 
 use hapsuit_proto::{mac, Capabilities, FirmwareVersion, Header, Hello, Packet, Payload, SuitKey, HEADER_LEN, MAGIC, TAG_LEN, VERSION};
 use rand::RngExt;
+use serde::ser::SerializeMap;
+use serde::{Deserialize, Serialize, Serializer};
 
-/// The attack rates [1/s] (all 0 by default).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// The attack rates [1/s] (all 0 by default; a settings map names only the ones it changes).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Attacks {
     pub replay_per_s: f64,
     /// How long after the original a replay goes out [ms] (500 when 0).
@@ -93,6 +96,17 @@ impl AttackCounts {
     }
     pub fn total(&self) -> u64 {
         self.0.iter().sum()
+    }
+}
+
+/// As a map from each kind's name to its count.
+impl Serialize for AttackCounts {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(Kind::ALL.len()))?;
+        for kind in Kind::ALL {
+            map.serialize_entry(kind.name(), &self.get(kind))?;
+        }
+        map.end()
     }
 }
 

@@ -1,9 +1,11 @@
 //! One direction's network: per datagram, how many copies arrive and after what delay.
 
 use rand::RngExt;
+use serde::{Deserialize, Serialize};
 
-/// A direction's impairments (all off by default).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A direction's impairments (all off by default; a settings map names only the fields it changes).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Impairment {
     /// Probability that a datagram is lost on its own (iid).
     pub loss: f64,
@@ -46,7 +48,7 @@ impl Impairment {
 }
 
 /// What one direction did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct DirectionStats {
     pub received: u64,
     /// Copies sent on (duplicates included).

@@ -49,7 +49,7 @@ pub struct Control {
 }
 
 /// The proxy's account.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ProxyReport {
     pub duration_s: f64,
     pub listen: SocketAddr,

@@ -1,20 +1,20 @@
 //! `hapsuit._core.FaultProxy`: the fault proxy (crate hapsuit-faultproxy) on its own thread,
 //! without the GIL: bound at construction (so its port is known), then started, blacked out
-//! and resumed, stopped; `join` gives its account as a dict.
+//! and resumed, stopped; `join` gives its account ([`ProxyReport`]) as a dict.
 
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
-use hapsuit_faultproxy::attack::Kind;
-use hapsuit_faultproxy::{Attacks, Control, DirectionStats, Impairment, Proxy, ProxyConfig, ProxyError, ProxyReport};
+use hapsuit_faultproxy::{Control, Proxy, ProxyConfig, ProxyError, ProxyReport};
 use hapsuit_proto::SuitKey;
 use hapsuit_runtime::clock::Clock;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::convert::{from_py_or_default, to_py};
 use crate::errors::value_error;
 
 fn address(host: &str, port: u16) -> PyResult<SocketAddr> {
@@ -23,71 +23,6 @@ fn address(host: &str, port: u16) -> PyResult<SocketAddr> {
         .map_err(|e| PyValueError::new_err(format!("{host}:{port}: {e}")))?
         .next()
         .ok_or_else(|| PyValueError::new_err(format!("{host}:{port}: no address")))
-}
-
-/// A direction's impairments from a dict of [`Impairment`]'s field names; unknown keys refused.
-fn impairment(direction: &str, d: Option<&Bound<'_, PyDict>>) -> PyResult<Impairment> {
-    let mut out = Impairment::default();
-    let Some(d) = d else { return Ok(out) };
-    for (k, v) in d.iter() {
-        let key: String = k.extract()?;
-        let v: f64 = v.extract().map_err(|_| PyValueError::new_err(format!("{direction}.{key}: expected a number")))?;
-        match key.as_str() {
-            "loss" => out.loss = v,
-            "burst_per_s" => out.burst_per_s = v,
-            "burst_ms" => out.burst_ms = v,
-            "delay_ms" => out.delay_ms = v,
-            "jitter_ms" => out.jitter_ms = v,
-            "reorder" => out.reorder = v,
-            "reorder_ms" => out.reorder_ms = v,
-            "duplicate" => out.duplicate = v,
-            _ => return Err(PyValueError::new_err(format!("{direction}: unknown impairment {key:?} (expected loss, burst_per_s, burst_ms, delay_ms, jitter_ms, reorder, reorder_ms, duplicate)"))),
-        }
-    }
-    Ok(out)
-}
-
-fn attacks(d: Option<&Bound<'_, PyDict>>) -> PyResult<Attacks> {
-    let mut out = Attacks::default();
-    let Some(d) = d else { return Ok(out) };
-    for (k, v) in d.iter() {
-        let key: String = k.extract()?;
-        let v: f64 = v.extract().map_err(|_| PyValueError::new_err(format!("attacks.{key}: expected a number")))?;
-        match key.as_str() {
-            "replay_per_s" => out.replay_per_s = v,
-            "replay_delay_ms" => out.replay_delay_ms = v,
-            "bit_flip_per_s" => out.bit_flip_per_s = v,
-            "wrong_key_per_s" => out.wrong_key_per_s = v,
-            "random_per_s" => out.random_per_s = v,
-            "flood_per_s" => out.flood_per_s = v,
-            _ => return Err(PyValueError::new_err(format!("attacks: unknown attack {key:?} (expected replay_per_s, replay_delay_ms, bit_flip_per_s, wrong_key_per_s, random_per_s, flood_per_s)"))),
-        }
-    }
-    Ok(out)
-}
-
-fn direction_dict<'py>(py: Python<'py>, s: &DirectionStats) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (k, v) in [("received", s.received), ("forwarded", s.forwarded), ("lost", s.lost), ("lost_in_bursts", s.lost_in_bursts),
-        ("duplicated", s.duplicated), ("reordered", s.reordered), ("blacked_out", s.blacked_out)] {
-        d.set_item(k, v)?;
-    }
-    Ok(d)
-}
-
-fn report_dict<'py>(py: Python<'py>, r: &ProxyReport) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("duration_s", r.duration_s)?;
-    d.set_item("listen", r.listen.to_string())?;
-    d.set_item("boards", r.boards.iter().map(|a| a.to_string()).collect::<Vec<_>>())?;
-    d.set_item("to_host", direction_dict(py, &r.to_host)?)?;
-    d.set_item("to_board", direction_dict(py, &r.to_board)?)?;
-    let a = PyDict::new(py);
-    for kind in Kind::ALL {
-        a.set_item(kind.name(), r.attacks.get(kind))?;
-    }
-    d.set_item("attacks", a)?;
-    Ok(d)
 }
 
 /// The fault proxy between the boards (which send to `listen_host:listen_port`) and the host.
@@ -115,9 +50,9 @@ impl PyFaultProxy {
         let config = ProxyConfig {
             listen: address(listen_host, listen_port)?,
             host: address(host, port)?,
-            to_host: impairment("to_host", to_host)?,
-            to_board: impairment("to_board", to_board)?,
-            attacks: self::attacks(attacks)?,
+            to_host: from_py_or_default(to_host.map(|d| d.as_any()), "to_host")?,
+            to_board: from_py_or_default(to_board.map(|d| d.as_any()), "to_board")?,
+            attacks: from_py_or_default(attacks.map(|d| d.as_any()), "attacks")?,
             wrong_key: SuitKey::from_bytes(wrong_key),
             duration_s,
             seed,
@@ -159,10 +94,10 @@ impl PyFaultProxy {
     }
 
     /// Waits for the end (its duration, or `stop`) and returns its account.
-    fn join<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn join<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let handle = self.handle.lock().expect("lock").take().ok_or_else(|| PyRuntimeError::new_err("the fault proxy is not running"))?;
         let report = py.detach(|| handle.join()).map_err(|_| PyRuntimeError::new_err("the fault proxy's thread panicked"))?;
-        report_dict(py, &report.map_err(value_error)?)
+        to_py(py, &report.map_err(value_error)?)
     }
 }
 

@@ -1,14 +1,14 @@
 //! `hapsuit._core` robot bindings: a chain from URDF text with FK, the Jacobian and both CLIK
 //! methods. Poses cross as 4×4 homogeneous numpy arrays (tip in base frame).
 
-use hapsuit_core::clik::{damped_step, paper_step, ClikReport, ClikWorkspace, DampedParams, PAPER_ITERATIONS};
+use hapsuit_core::clik::{damped_step, paper_step, ClikWorkspace, DampedParams, PAPER_ITERATIONS};
 use hapsuit_core::robot::{forward_kinematics, jacobian, ChainData, ChainModel};
 use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
+use crate::convert::to_py;
 use crate::errors::value_error;
 
 /// A 4×4 homogeneous transform as a numpy array.
@@ -42,16 +42,6 @@ pub fn joints_from_py(model: &ChainModel, q: &PyReadonlyArray1<'_, f64>, what: &
         return Err(PyValueError::new_err(format!("{what}[{i}] ({}) is not finite", model.joint_names()[i])));
     }
     Ok(q)
-}
-
-pub fn report_to_py<'py>(py: Python<'py>, r: &ClikReport) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("position_error_m", r.position_error_m)?;
-    d.set_item("rotation_error_rad", r.rotation_error_rad)?;
-    d.set_item("limits_hit", r.limits_hit)?;
-    d.set_item("damping", r.damping)?;
-    d.set_item("sigma_min", r.sigma_min)?;
-    Ok(d)
 }
 
 /// A serial chain from a URDF with its CLIK workspace.
@@ -127,7 +117,7 @@ impl PyRobotModel {
         iterations: usize,
         posture: Option<PyReadonlyArray1<'py, f64>>,
         posture_gain: Option<f64>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyDict>)> {
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyAny>)> {
         let mut q = joints_from_py(&self.model, &q, "q")?;
         let target = pose_from_py(&target, "target")?;
         let report = match method {
@@ -148,7 +138,7 @@ impl PyRobotModel {
             }
             other => return Err(PyValueError::new_err(format!("unknown CLIK method '{other}': expected 'paper' or 'damped'"))),
         };
-        Ok((PyArray1::from_slice(py, &q), report_to_py(py, &report)?))
+        Ok((PyArray1::from_slice(py, &q), to_py(py, &report)?))
     }
 }
 

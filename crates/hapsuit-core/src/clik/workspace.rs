@@ -31,7 +31,7 @@ impl ClikWorkspace {
 /// The outcome of one CLIK step: the residual pose error at the returned q, and whether a joint
 /// limit was hit (damped: a joint was stopped at a position or velocity bound; paper: the result
 /// lies outside the position limits, which that method does not enforce).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ClikReport {
     pub position_error_m: f64,
     pub rotation_error_rad: f64,
