@@ -12,6 +12,7 @@ use hapsuit_core::session::{parse_arms_csv, parse_imu_csv, write_arms_csv, Sessi
 use hapsuit_sim::imu::ErrorModel;
 use hapsuit_sim::recording::{Recording, SimConfig};
 use hapsuit_sim::subject::Scenario;
+use numpy::{IntoPyArray, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
@@ -129,8 +130,8 @@ fn set_offline_steps(p: &mut ProcessParams, offline: Option<&Bound<'_, PyDict>>)
 /// Processes a session from the text of `session.toml` and the bytes of `imu.csv` with `method`
 /// (default `OFFLINE_DEFAULT_METHOD`) and its offline settings under `params`. `calibration`
 /// (a dict as returned) is used as it is, or re-done from the N-pose when `recalibrate_n` is set;
-/// without it the session's poses calibrate. Returns `arms_csv`, `calibration` and per-sensor
-/// `sensors` diagnostics. `offline` switches the offline steps by name (`mag_whole_session`,
+/// without it the session's poses calibrate. Returns `arms_csv`, `calibration`, per-sensor
+/// `sensors` diagnostics and `tracks` (per sensor: t_us, q_earth_sensor (N, 4)). `offline` switches the offline steps by name (`mag_whole_session`,
 /// `smooth`; all on by default). Errors name the file, line and field.
 #[pyfunction]
 #[pyo3(signature = (session_toml, imu_csv, method=None, params=None, rate_hz=100.0, calibration=None, recalibrate_n=false, max_pose_misfit_deg=None, offline=None))]
@@ -221,10 +222,21 @@ fn process<'py>(
         if let Some(h) = &s.diagnostics.hapsuit {
             e.set_item("acc_saturated_filter", h.acc_saturated)?;
             e.set_item("mag_disturbed", h.mag_disturbed)?;
+            e.set_item("rotation_unknown", h.rotation_unknown)?;
+            e.set_item("recovering_samples", h.recovering_samples)?;
         }
         sensors.set_item(&s.name, e)?;
     }
     d.set_item("sensors", sensors)?;
+    // Each sensor's orientation track (sample instants [µs], [w, x, y, z] sensor to earth), to
+    // score against a truth of the boards' orientations.
+    let tracks = PyDict::new(py);
+    for s in &out.sensors {
+        let q: Vec<Vec<f64>> = s.q_earth_sensor.iter().map(|q| quat_to_wxyz(q).to_vec()).collect();
+        let q = PyArray2::from_vec2(py, &q).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        tracks.set_item(&s.name, (s.t_us.clone().into_pyarray(py), q))?;
+    }
+    d.set_item("tracks", tracks)?;
     Ok(d)
 }
 

@@ -245,6 +245,9 @@ impl PyOrientationFilter {
             let f = PyDict::new(py);
             f.set_item("rest_samples", h.rest_samples)?;
             f.set_item("acc_saturated", h.acc_saturated)?;
+            f.set_item("rotation_unknown", h.rotation_unknown)?;
+            f.set_item("recovering_samples", h.recovering_samples)?;
+            f.set_item("recovering", h.recovering)?;
             f.set_item("mag_disturbed", h.mag_disturbed)?;
             f.set_item("mag_used", h.mag_used)?;
             f.set_item("hard_iron_relearnings", h.hard_iron_relearnings)?;

@@ -14,6 +14,7 @@ use crate::magcal::{fit_sphere, SphereFit, SphereFitParams};
 use crate::orientation::{build, Diagnostics, Method, OrientationError, OrientationEstimator, Params};
 use crate::session::arms_csv::ArmRow;
 use crate::session::imu_csv::ImuSeries;
+use crate::session::device::DeviceSettings;
 use crate::session::meta::SessionMeta;
 
 /// How to process.
@@ -142,6 +143,7 @@ fn still_bias(s: &ImuSeries, meta: &SessionMeta) -> Vector3<f64> {
 /// clipped accelerometer readings withheld (NaN: the filter then uses the gyroscope alone for
 /// that sample, as it cannot tell a clipped direction from a true one), absent readings marked.
 struct Readings {
+    device: DeviceSettings,
     gyr: Vec<Vector3<f64>>,
     acc: Vec<Vector3<f64>>,
     mag: Vec<Option<Vector3<f64>>>,
@@ -153,7 +155,7 @@ impl Readings {
     fn new(s: &ImuSeries, meta: &SessionMeta, bias: Vector3<f64>) -> Readings {
         let device = meta.sensors.iter().find(|i| i.name == s.name).map(|i| i.device).expect("series come from meta");
         let n = s.len();
-        let mut r = Readings { gyr: Vec::with_capacity(n), acc: Vec::with_capacity(n), mag: Vec::with_capacity(n), gyro_saturated: Vec::with_capacity(n), saturated: Vec::with_capacity(n) };
+        let mut r = Readings { device, gyr: Vec::with_capacity(n), acc: Vec::with_capacity(n), mag: Vec::with_capacity(n), gyro_saturated: Vec::with_capacity(n), saturated: Vec::with_capacity(n) };
         let mut last_gyr = Vector3::zeros();
         for i in 0..n {
             let (g, a, m) = (s.gyr_rad_s[i], s.acc_m_s2[i], s.mag_ut[i]);
@@ -228,8 +230,16 @@ fn run_filter(
     backward: bool,
     seed: Seed<'_>,
     rest: Option<(&[bool], i64)>,
+    lost_gap_us: i64,
 ) -> Result<(Track, Diagnostics), OrientationError> {
-    let mut est = build(method, params)?;
+    // The estimator, told the device's full scales.
+    let fresh = || {
+        build(method, params).map(|mut e| {
+            e.set_full_scale(r.device.gyro_range_rad_s, r.device.accel_range_m_s2);
+            e
+        })
+    };
+    let mut est = fresh()?;
     let n = t_us.len();
     let mut lost_at: Option<f64> = None;
     let mut good_since = 0.0;
@@ -280,11 +290,15 @@ fn run_filter(
             // and the field (their means over the rest window).
             if lost_at.is_some() && mask[i] {
                 let w = rest_window(r, mask, i, mag_offset_ut);
-                est = build(method, params)?;
+                est = fresh()?;
                 seed_readings(&mut est, &w.0, w.1.as_ref());
                 lost_at = None;
                 good_since = time(k);
             }
+        }
+        // A clipped rate or a long gap: the rotation over this step is not fully known.
+        if r.gyro_saturated[i] || (k > 0 && dt_s * 1e6 > lost_gap_us as f64) {
+            est.rotation_unknown();
         }
         let mag = r.mag[i].map(|m| m - mag_offset_ut);
         let steps = if k > 0 { (dt_s / nominal_dt_s).round().max(1.0) as usize } else { 1 };
@@ -413,10 +427,10 @@ fn estimate_sensor(s: &ImuSeries, segment: Segment, meta: &SessionMeta, params: 
     let mask = if params.smooth { rest_mask(&r, 5) } else { Vec::new() };
     let rest = params.smooth.then_some((mask.as_slice(), gap_us));
     let start = start_readings(&r, &s.t_us, meta, &offset);
-    let (fwd, diagnostics) = run_filter(&r, &s.t_us, params.method, &main_params, &offset, dt, false, start, rest)?;
+    let (fwd, diagnostics) = run_filter(&r, &s.t_us, params.method, &main_params, &offset, dt, false, start, rest, gap_us)?;
     let mut q = fwd.q.clone();
     if params.smooth {
-        let (bwd, _) = run_filter(&r, &s.t_us, params.method, &main_params, &offset, dt, true, Seed::Track(&fwd), rest)?;
+        let (bwd, _) = run_filter(&r, &s.t_us, params.method, &main_params, &offset, dt, true, Seed::Track(&fwd), rest, gap_us)?;
         for i in 0..q.len() {
             // A pass's error after it lost track decays as its correction catches up, so the pass
             // that has run longer is much the better one: the weights go with the fourth power of
@@ -524,7 +538,6 @@ pub fn process_session(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::session::device::DeviceSettings;
     use crate::session::meta::{SensorInfo, Subject};
 
     #[test]

@@ -69,4 +69,18 @@ impl OrientationEstimator for Estimator {
             Estimator::Hapsuit(e) => e.diagnostics(),
         }
     }
+
+    fn rotation_unknown(&mut self) {
+        match self {
+            Estimator::Paper(e) => e.rotation_unknown(),
+            Estimator::Hapsuit(e) => e.rotation_unknown(),
+        }
+    }
+
+    fn set_full_scale(&mut self, gyr_range_rad_s: f64, acc_range_m_s2: f64) {
+        match self {
+            Estimator::Paper(e) => e.set_full_scale(gyr_range_rad_s, acc_range_m_s2),
+            Estimator::Hapsuit(e) => e.set_full_scale(gyr_range_rad_s, acc_range_m_s2),
+        }
+    }
 }

@@ -46,6 +46,15 @@ pub trait OrientationEstimator {
 
     /// Inputs rejected so far and the calibration's state (see [`Diagnostics`]).
     fn diagnostics(&self) -> Diagnostics;
+
+    /// The rotation over the next sample is not fully known (a clipped gyroscope rate, samples
+    /// lost and bridged): a method that can recover (hapsuit's) leans on its absolute references
+    /// until they agree again. The paper's filter, as printed, takes no notice.
+    fn rotation_unknown(&mut self) {}
+
+    /// The device's full scales [rad/s, m/s²] (its configuration, when known or changed), for a
+    /// method that detects clipped readings (hapsuit's). The paper's filter takes no notice.
+    fn set_full_scale(&mut self, _gyr_range_rad_s: f64, _acc_range_m_s2: f64) {}
 }
 
 #[cfg(test)]

@@ -19,6 +19,11 @@ pub struct DeviceSettings {
     pub mag_lsb_ut: f64,
 }
 
+/// 1.5 LSB of 16-bit quantisation of `range`: how near full scale a clipped reading lies.
+fn full_scale_margin(range: f64) -> f64 {
+    1.5 * range / 32768.0
+}
+
 impl DeviceSettings {
     /// The paper's Table 1 settings: ±250 °/s, ±2 g, 0.6 µT/LSB.
     pub fn paper() -> Self {
@@ -46,9 +51,17 @@ impl DeviceSettings {
 
     /// True when any axis is at full scale: within 1.5 LSB of 16-bit quantisation of the range (a
     /// clipped reading is the largest count, ±32767 or −32768).
-    fn at_full_scale(v: &[f64; 3], range: f64) -> bool {
-        let margin = 1.5 * range / 32768.0;
+    pub fn at_full_scale(v: &[f64; 3], range: f64) -> bool {
+        let margin = full_scale_margin(range);
         v.iter().any(|x| x.abs() >= range - margin)
+    }
+
+    /// True when an axis is at full scale and none is beyond it: a reading beyond the range shows
+    /// that the device's range is wider than `range`, so nothing in it is taken as clipped (for a
+    /// filter told a range that may not be the device's).
+    pub fn clipped_at(v: &[f64; 3], range: f64) -> bool {
+        let margin = full_scale_margin(range);
+        Self::at_full_scale(v, range) && v.iter().all(|x| x.abs() <= range + margin)
     }
 
     pub fn gyro_saturated(&self, gyr_rad_s: &[f64; 3]) -> bool {
@@ -75,5 +88,8 @@ mod tests {
         assert!(!d.accel_saturated(&[9.8, 9.8, 9.8]));
         assert!(!DeviceSettings::wide().accel_saturated(&[0.0, 0.0, 19.6133]));
         assert_eq!(DeviceSettings::by_name("paper"), Some(d));
+        // Beyond the range, the range told is not the device's: nothing is taken as clipped.
+        assert!(DeviceSettings::clipped_at(&[32767.0 * lsb, 0.0, 0.0], d.gyro_range_rad_s));
+        assert!(!DeviceSettings::clipped_at(&[32767.0 * lsb, 40000.0 * lsb, 0.0], d.gyro_range_rad_s));
     }
 }

@@ -165,7 +165,7 @@ impl HardIron {
     pub fn update(&mut self, r_inertial_sensor: &Matrix3<f64>, mag_ut: &Vector3<f64>, dt_s: f64) -> (Vector3<f64>, bool) {
         if !self.started {
             self.started = true;
-            self.field_inertial_ut = r_inertial_sensor * mag_ut;
+            self.field_inertial_ut = r_inertial_sensor * (mag_ut - self.offset_ut);
             self.residual_max_sq_ut2 = (self.residual_max * self.residual_max) * self.field_inertial_ut.norm_squared();
         }
         let mag_inertial = r_inertial_sensor * (mag_ut - self.offset_ut);
@@ -191,6 +191,17 @@ impl HardIron {
             self.solve(dt_s);
         }
         (mag_inertial, disturbed)
+    }
+
+    /// The inertial frame was lost (a rotation that is not known): the fit's past readings and
+    /// the field model are in the old frame, so they are dropped and the model starts again from
+    /// the next reading with the offset kept (b is fixed to the sensor, the rotation did not
+    /// change it). No disturbance is pending.
+    pub fn reframe(&mut self) {
+        self.sums = FitSums::zero();
+        self.started = false;
+        self.relearning = false;
+        self.disturbed_s = 0.0;
     }
 
     /// A lasting disturbance: forget the fit and learn b again with h held.

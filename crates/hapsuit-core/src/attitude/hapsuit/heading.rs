@@ -3,7 +3,8 @@
 //! The calibrated field, turned into the tilt frame T (z vertical), has a horizontal part that
 //! points to magnetic north (NWU x). The heading rotation q_earth_tilt (about z) follows the
 //! angle between them with time constant `tau_mag_s`; its first readings are averaged instead,
-//! so the start needs no convergence time. Only the horizontal part is used, so the
+//! so the start needs no convergence time. While the filter recovers from a rotation that is not
+//! known, it follows with `tau_mag_recovery_s`. Only the horizontal part is used, so the
 //! magnetometer never tilts the estimate.
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
@@ -15,12 +16,18 @@ use super::params::HapsuitParams;
 pub struct Heading {
     q_earth_tilt: UnitQuaternion<f64>,
     smoothing: Smoothing,
+    recovery: Smoothing,
     readings: f64,
 }
 
 impl Heading {
     pub fn new(p: &HapsuitParams) -> Self {
-        Self { q_earth_tilt: UnitQuaternion::identity(), smoothing: Smoothing::new(p.tau_mag_s), readings: 0.0 }
+        Self {
+            q_earth_tilt: UnitQuaternion::identity(),
+            smoothing: Smoothing::new(p.tau_mag_s),
+            recovery: Smoothing::new(p.tau_mag_recovery_s),
+            readings: 0.0,
+        }
     }
 
     /// T → E: the heading rotation, about z.
@@ -35,12 +42,13 @@ impl Heading {
         self.readings = 0.0;
     }
 
-    /// Feeds the calibrated field in T.
+    /// Feeds the calibrated field in T, with the recovery time constant when `recovering`;
+    /// returns the heading error it corrected [rad] (before the correction).
     #[inline]
-    pub fn update(&mut self, mag_tilt_ut: &Vector3<f64>, dt_s: f64) {
+    pub fn update(&mut self, mag_tilt_ut: &Vector3<f64>, dt_s: f64, recovering: bool) -> f64 {
         let m = self.q_earth_tilt * mag_tilt_ut;
         if m.x == 0.0 && m.y == 0.0 {
-            return;
+            return 0.0;
         }
         // The turn about z that takes the horizontal field onto +x (north). Once converged it is
         // small, and a short series replaces atan2 (error below 1e-9 rad for |y/x| < 0.05).
@@ -52,7 +60,7 @@ impl Heading {
             -m.y.atan2(m.x)
         };
         self.readings += 1.0;
-        let alpha = self.smoothing.alpha(dt_s);
+        let alpha = if recovering { self.recovery.alpha(dt_s) } else { self.smoothing.alpha(dt_s) };
         let averaging = 1.0 / self.readings > alpha;
         let correction_rad = if averaging { error_rad / self.readings } else { alpha * error_rad };
         // The turn by `correction_rad` about z, [cos(c/2), 0, 0, sin(c/2)], applied on the left.
@@ -65,5 +73,6 @@ impl Heading {
         };
         self.q_earth_tilt = UnitQuaternion::new_unchecked(turn) * self.q_earth_tilt;
         self.q_earth_tilt.renormalize_fast();
+        error_rad
     }
 }

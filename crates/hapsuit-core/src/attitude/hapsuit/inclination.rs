@@ -15,13 +15,21 @@
 //! be worse, docs/orientation-hapsuit.md), but no correction is applied while the accelerometer
 //! is saturated: the gyroscope alone carries the inclination through the burst.
 //!
+//! After a rotation that is not known (a clipped rate), the low-pass holds gravity in a frame the
+//! gyroscope has lost: while the filter recovers, it forgets with `tau_acc_recovery_s` instead,
+//! and with `tau_acc_quiet_s` in a quiet sample (the sensor hardly turning, the specific force as
+//! strong as gravity: a pause between fast moves), which measures gravity alone.
+//!
 //! The low-pass runs at every sample; the correction, which acts over seconds, is made by the
 //! caller at a lower rate (`filter` per sample, `correct` per correction step).
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
-use super::lowpass::Lowpass2;
+use super::lowpass::{Lowpass2, Smoothing};
 use super::params::HapsuitParams;
+
+/// An axis at this share of the full scale is saturated (`HapsuitParams::acc_range_m_s2`).
+const SATURATION_SHARE: f64 = 0.99;
 
 #[derive(Clone, Debug)]
 pub struct Inclination {
@@ -31,6 +39,9 @@ pub struct Inclination {
     saturated_since_correction: bool,
     saturation_limit_m_s2: f64,
     saturation_enabled: bool,
+    tau_acc_s: f64,
+    tau_acc_recovery_s: f64,
+    quiet: Smoothing,
 }
 
 impl Inclination {
@@ -40,9 +51,30 @@ impl Inclination {
             q_tilt_inertial: UnitQuaternion::identity(),
             started: false,
             saturated_since_correction: false,
-            saturation_limit_m_s2: 0.99 * p.acc_range_m_s2,
+            saturation_limit_m_s2: SATURATION_SHARE * p.acc_range_m_s2,
             saturation_enabled: p.acc_saturation_enabled,
+            tau_acc_s: p.tau_acc_s,
+            tau_acc_recovery_s: p.tau_acc_recovery_s,
+            quiet: Smoothing::new(p.tau_acc_quiet_s),
         }
+    }
+
+    /// Takes the accelerometer's full scale from `p.acc_range_m_s2`.
+    pub fn set_range(&mut self, p: &HapsuitParams) {
+        self.saturation_limit_m_s2 = SATURATION_SHARE * p.acc_range_m_s2;
+    }
+
+    /// Low-passes with the recovery time constant (`recovering`) or the normal one.
+    pub fn set_recovering(&mut self, recovering: bool) {
+        self.acc_lp_inertial.set_tau(if recovering { self.tau_acc_recovery_s } else { self.tau_acc_s });
+    }
+
+    /// A quiet sample while recovering (it measures gravity alone): pulls the low-pass to it with
+    /// time constant `tau_acc_quiet_s`.
+    #[inline]
+    pub fn pull_quiet(&mut self, q_inertial_sensor: &UnitQuaternion<f64>, acc_m_s2: &Vector3<f64>, dt_s: f64) {
+        let share = self.quiet.alpha(dt_s);
+        self.acc_lp_inertial.pull(&(q_inertial_sensor * acc_m_s2), share, dt_s);
     }
 
     /// I → T: the inclination correction of the strapdown frame.

@@ -69,11 +69,13 @@ pub struct Lowpass2 {
     z2: Vector3<f64>,
     y: Vector3<f64>,
     started: bool,
+    /// The time constant changed: settle the state at the next step.
+    resteady: bool,
 }
 
 impl Lowpass2 {
     pub fn new(tau_s: f64) -> Self {
-        Self { tau_s, dt_s: f64::NAN, b0: 0.0, a1: 0.0, a2: 0.0, z1: Vector3::zeros(), z2: Vector3::zeros(), y: Vector3::zeros(), started: false }
+        Self { tau_s, dt_s: f64::NAN, b0: 0.0, a1: 0.0, a2: 0.0, z1: Vector3::zeros(), z2: Vector3::zeros(), y: Vector3::zeros(), started: false, resteady: false }
     }
 
     fn coefficients(&mut self, dt_s: f64) {
@@ -84,6 +86,42 @@ impl Lowpass2 {
         self.a1 = 2.0 * (k * k - 1.0) * norm;
         self.a2 = (1.0 - std::f64::consts::SQRT_2 * k + k * k) * norm;
         self.dt_s = dt_s;
+    }
+
+    /// Changes the time constant [s] (a recovering filter forgets faster). The state restarts as
+    /// that of a filter that has seen its last output for ever, so the output does not jump (the
+    /// old state does not fit the new coefficients).
+    pub fn set_tau(&mut self, tau_s: f64) {
+        if tau_s != self.tau_s {
+            self.tau_s = tau_s;
+            self.dt_s = f64::NAN;
+            self.resteady = self.started;
+        }
+    }
+
+    /// Moves the state by `share` (0..1) toward that of a filter that has seen `x` for ever: an
+    /// input known to be good pulls the output to it faster than the filter's own time constant.
+    pub fn pull(&mut self, x: &Vector3<f64>, share: f64, dt_s: f64) {
+        if dt_s != self.dt_s {
+            self.coefficients(dt_s);
+        }
+        if self.resteady {
+            self.settle();
+        }
+        if !self.started {
+            self.update(x, dt_s);
+            return;
+        }
+        self.settle();
+        self.y += (x - self.y) * share;
+        self.settle();
+    }
+
+    /// The state of a filter that has seen its output `y` for ever.
+    fn settle(&mut self) {
+        self.z1 = self.y * (1.0 - self.b0);
+        self.z2 = self.y * (self.b0 - self.a2);
+        self.resteady = false;
     }
 
     /// The last output (zero before the first input).

@@ -12,6 +12,9 @@
 //! - [`hard_iron`]: the online hard-iron calibration and the field model the magnetometer is tested
 //!   against (rejection), following a magnet attached to the sensor and its removal.
 //! - [`gyro_bias`] with [`rest`]: the gyroscope bias, at rest and from the corrections in motion.
+//! - Recovery: after a rotation that is not known (a clipped rate, or lost samples the caller
+//!   reports), the inertial frame no longer holds; the field model starts again and inclination
+//!   and heading follow the accelerometer and magnetometer fast until they agree again.
 //! - [`lowpass`], [`params`]: rate-independent filters; the parameters.
 
 pub mod gyro_bias;
@@ -28,6 +31,8 @@ use nalgebra::{UnitQuaternion, Vector3};
 pub use params::HapsuitParams;
 
 use crate::orientation::{Diagnostics, OrientationEstimator};
+use crate::frames::GRAVITY_M_S2;
+use crate::session::device::DeviceSettings;
 
 /// The corrections (inclination, heading, hard-iron fit, motion bias) act over seconds, so they
 /// are made at most every 10 ms [s]: at higher sample rates this loses nothing and saves time,
@@ -43,6 +48,11 @@ pub struct HapsuitDiagnostics {
     pub rest_samples: u64,
     /// Accelerometer samples that were saturated (no inclination correction in their period).
     pub acc_saturated: u64,
+    /// Samples whose rotation was not known (a clipped rate, detected or reported), after which
+    /// the filter recovered.
+    pub rotation_unknown: u64,
+    /// Samples spent recovering.
+    pub recovering_samples: u64,
     /// Magnetometer readings used (at most one per correction period, 10 ms) that were rejected
     /// as disturbed (not fitting the field model).
     pub mag_disturbed: u64,
@@ -54,6 +64,8 @@ pub struct HapsuitDiagnostics {
     pub last_at_rest: bool,
     pub last_acc_saturated: bool,
     pub last_mag_rejected: bool,
+    /// Recovering after a rotation that was not known (`HapsuitParams::recovery_enabled`).
+    pub recovering: bool,
     /// The hard-iron calibration is relearning (a change was detected and is being learned).
     pub hard_iron_relearning: bool,
     /// The first learning (`hard_iron_from_power_on`) has accepted an offset.
@@ -78,6 +90,11 @@ pub struct HapsuitFilter {
     /// Time since the last inclination correction and the last magnetometer reading used [s].
     since_tilt_s: f64,
     since_mag_s: f64,
+    /// Time since the last rotation that was not known [s], and whether the filter is recovering.
+    since_unknown_s: f64,
+    recovering: bool,
+    /// The previous sample's rate was at full scale.
+    gyr_clipped_before: bool,
     rest: rest::RestDetector,
     bias: gyro_bias::GyroBias,
     inclination: inclination::Inclination,
@@ -95,6 +112,9 @@ impl HapsuitFilter {
             q_earth_inertial: UnitQuaternion::identity(),
             since_tilt_s: 0.0,
             since_mag_s: 0.0,
+            since_unknown_s: f64::INFINITY,
+            recovering: false,
+            gyr_clipped_before: false,
             rest: rest::RestDetector::new(&params),
             bias: gyro_bias::GyroBias::new(&params),
             inclination: inclination::Inclination::new(&params),
@@ -120,6 +140,14 @@ impl HapsuitFilter {
         self.bias.bias_rad_s()
     }
 
+    /// Enters or leaves the recovery.
+    fn set_recovering(&mut self, recovering: bool) {
+        if recovering != self.recovering {
+            self.recovering = recovering;
+            self.inclination.set_recovering(recovering);
+        }
+    }
+
     /// q_earth_inertial = q_earth_tilt ⊗ q_tilt_inertial, after either changed.
     fn update_q_earth_inertial(&mut self) {
         self.q_earth_inertial = self.heading.q_earth_tilt() * self.inclination.q_tilt_inertial();
@@ -139,6 +167,18 @@ impl OrientationEstimator for HapsuitFilter {
         }
         self.diag.samples += 1;
         let p = self.params;
+        // A device's rate sticks at full scale while it clips; a single sample there is as likely
+        // a wider device's rate passing through that value.
+        let clipped = p.recovery_enabled && DeviceSettings::clipped_at(&(*gyr_rad_s).into(), p.gyr_range_rad_s);
+        if clipped && self.gyr_clipped_before {
+            self.rotation_unknown();
+        }
+        self.gyr_clipped_before = clipped;
+        self.since_unknown_s += dt_s;
+        if self.recovering && self.since_unknown_s >= p.recovery_max_s {
+            // The references did not agree (a disturbed field): back to the normal filter.
+            self.set_recovering(false);
+        }
         let usable = |v: &Vector3<f64>| v.iter().all(|x| x.is_finite()) && v.norm_squared() > 0.0;
         let acc_usable = usable(acc_m_s2);
         self.diag.acc_rejected += u64::from(!acc_usable);
@@ -160,11 +200,15 @@ impl OrientationEstimator for HapsuitFilter {
         self.q_inertial_sensor.renormalize_fast();
 
         let acc_saturated = acc_usable && self.inclination.filter(&self.q_inertial_sensor, acc_m_s2, dt_s);
+        if self.recovering && acc_usable && omega_rad_s.norm() < p.quiet_gyr_rad_s && (acc_m_s2.norm() - GRAVITY_M_S2).abs() < p.quiet_acc_m_s2 {
+            self.inclination.pull_quiet(&self.q_inertial_sensor, acc_m_s2, dt_s);
+        }
         self.since_tilt_s += dt_s;
         if acc_usable && (self.since_tilt_s >= CORRECTION_PERIOD_S || !self.inclination.started()) {
             self.since_tilt_s = 0.0;
             let tilt_correction_rad = self.inclination.correct();
-            if p.motion_bias_enabled {
+            // Corrections while recovering are the lost rotation's, not a bias.
+            if p.motion_bias_enabled && !self.recovering {
                 // The inclination correction in the sensor frame: what a bias error would have
                 // made it (gyro_bias docs). Heading corrections are left out, so the magnetometer
                 // cannot reach the inclination through the bias either.
@@ -189,9 +233,13 @@ impl OrientationEstimator for HapsuitFilter {
                 mag_rejected = disturbed && p.mag_rejection_enabled;
                 if !mag_rejected {
                     let mag_tilt_ut = self.inclination.q_tilt_inertial() * mag_inertial_ut;
-                    self.heading.update(&mag_tilt_ut, dt_mag_s);
+                    let error_rad = self.heading.update(&mag_tilt_ut, dt_mag_s, self.recovering);
                     self.update_q_earth_inertial();
                     mag_used = true;
+                    // Recovered once the magnetometer agrees with the estimate again.
+                    if self.recovering && self.since_unknown_s >= p.recovery_min_s && error_rad.abs() <= p.recovery_agree_rad {
+                        self.set_recovering(false);
+                    }
                 }
             }
         }
@@ -205,11 +253,32 @@ impl OrientationEstimator for HapsuitFilter {
         c.last_at_rest = at_rest;
         c.last_acc_saturated = acc_saturated;
         c.last_mag_rejected = mag_rejected;
+        c.recovering = self.recovering;
+        c.recovering_samples += u64::from(self.recovering);
         c.hard_iron_relearning = self.hard_iron.relearning();
     }
 
     fn orientation(&self) -> UnitQuaternion<f64> {
         self.q_earth_inertial * self.q_inertial_sensor
+    }
+
+    /// The rotation over the next sample is not known: the field model starts again from the
+    /// next reading, and the filter recovers (`HapsuitParams::recovery_enabled`).
+    fn rotation_unknown(&mut self) {
+        if !self.params.recovery_enabled {
+            return;
+        }
+        self.counts.rotation_unknown += 1;
+        self.since_unknown_s = 0.0;
+        self.hard_iron.reframe();
+        self.set_recovering(true);
+    }
+
+    /// Over `gyr_range_rad_s` and `acc_range_m_s2`.
+    fn set_full_scale(&mut self, gyr_range_rad_s: f64, acc_range_m_s2: f64) {
+        self.params.gyr_range_rad_s = gyr_range_rad_s;
+        self.params.acc_range_m_s2 = acc_range_m_s2;
+        self.inclination.set_range(&self.params);
     }
 
     fn diagnostics(&self) -> Diagnostics {

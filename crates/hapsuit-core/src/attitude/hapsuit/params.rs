@@ -4,6 +4,7 @@
 //! has a named switch, so an ablation is a configuration (docs/orientation-hapsuit.md).
 
 use crate::orientation::params::{flag, number, ParamInfo, ParamSet, ParamValue};
+use crate::session::device::{PAPER_ACCEL_RANGE_M_S2, PAPER_GYRO_RANGE_RAD_S};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -25,6 +26,38 @@ pub struct HapsuitParams {
     pub acc_range_m_s2: f64,
     /// Switch: handle saturated accelerometer samples as above (off: correct from them too).
     pub acc_saturation_enabled: bool,
+
+    /// Gyroscope full scale [rad/s]: a rate at it (within 1.5 LSB of 16-bit quantisation, and no
+    /// axis beyond it, which would show the device's range is wider) is clipped, so the rotation
+    /// over that sample is not known. Default ±250 °/s, the paper's Table 1.
+    pub gyr_range_rad_s: f64,
+    /// Switch: recover after a rotation that is not known (a clipped rate, detected from
+    /// `gyr_range_rad_s`, or one the caller reports: `OrientationEstimator::rotation_unknown`).
+    /// The gyroscope's frame then no longer holds: the field model is started afresh and the
+    /// inclination and heading follow the accelerometer and the magnetometer with the recovery
+    /// time constants until they agree with the estimate again. Off: such samples are integrated
+    /// as they are.
+    pub recovery_enabled: bool,
+    /// Time constant [s] of the accelerometer low-pass while recovering. Default 1 s.
+    pub tau_acc_recovery_s: f64,
+    /// Time constant [s] of the accelerometer low-pass, while recovering, in a quiet sample: the
+    /// rate below `quiet_gyr_rad_s` and the specific force within `quiet_acc_m_s2` of gravity's
+    /// strength (a pause between fast moves, when the accelerometer measures gravity alone).
+    /// Default 0.05 s.
+    pub tau_acc_quiet_s: f64,
+    /// Quiet: rate below this [rad/s]. Default 0.5 rad/s.
+    pub quiet_gyr_rad_s: f64,
+    /// Quiet: specific force within this of gravity's strength [m/s²]. Default 0.5 m/s².
+    pub quiet_acc_m_s2: f64,
+    /// Time constant [s] of the heading while recovering. Default 0.5 s.
+    pub tau_mag_recovery_s: f64,
+    /// Recovery lasts at least this long after the last unknown rotation [s]. Default 1 s.
+    pub recovery_min_s: f64,
+    /// ... and until the magnetometer's heading agrees with the estimate's to within this [rad].
+    /// Default 2°.
+    pub recovery_agree_rad: f64,
+    /// ... but at most this long [s] (a disturbed field may never agree). Default 5 s.
+    pub recovery_max_s: f64,
 
     /// Switch: estimate the gyroscope bias while the sensor is at rest.
     pub rest_bias_enabled: bool,
@@ -83,8 +116,18 @@ impl HapsuitParams {
     pub const DEFAULT: Self = Self {
         tau_acc_s: 2.5,
         tau_mag_s: 15.0,
-        acc_range_m_s2: 2.0 * crate::frames::GRAVITY_M_S2,
+        acc_range_m_s2: PAPER_ACCEL_RANGE_M_S2,
         acc_saturation_enabled: true,
+        gyr_range_rad_s: PAPER_GYRO_RANGE_RAD_S,
+        recovery_enabled: true,
+        tau_acc_recovery_s: 1.0,
+        tau_acc_quiet_s: 0.05,
+        quiet_gyr_rad_s: 0.5,
+        quiet_acc_m_s2: 0.5,
+        tau_mag_recovery_s: 0.5,
+        recovery_min_s: 1.0,
+        recovery_agree_rad: 2.0 * DEG,
+        recovery_max_s: 5.0,
         rest_bias_enabled: true,
         motion_bias_enabled: true,
         tau_bias_rest_s: 10.0,
@@ -133,6 +176,16 @@ impl ParamSet for HapsuitParams {
         info("tau_mag_s", "time constant with which the heading follows the magnetometer [s]", n(D.tau_mag_s)),
         info("acc_range_m_s2", "accelerometer full scale [m/s²]; an axis at 99 % of it is saturated", n(D.acc_range_m_s2)),
         info("acc_saturation_enabled", "no inclination correction from saturated samples", f(D.acc_saturation_enabled)),
+        info("gyr_range_rad_s", "gyroscope full scale [rad/s]; a rate at it is clipped", n(D.gyr_range_rad_s)),
+        info("recovery_enabled", "after a clipped rate (or a rotation reported unknown), follow the accelerometer and magnetometer fast until they agree", f(D.recovery_enabled)),
+        info("tau_acc_recovery_s", "time constant of the accelerometer low-pass while recovering [s]", n(D.tau_acc_recovery_s)),
+        info("tau_acc_quiet_s", "time constant of the accelerometer low-pass in a quiet sample while recovering [s]", n(D.tau_acc_quiet_s)),
+        info("quiet_gyr_rad_s", "quiet: rate below this [rad/s]", n(D.quiet_gyr_rad_s)),
+        info("quiet_acc_m_s2", "quiet: specific force within this of gravity's strength [m/s²]", n(D.quiet_acc_m_s2)),
+        info("tau_mag_recovery_s", "time constant of the heading while recovering [s]", n(D.tau_mag_recovery_s)),
+        info("recovery_min_s", "recovery lasts at least this long after the last unknown rotation [s]", n(D.recovery_min_s)),
+        info("recovery_agree_rad", "recovery ends once the magnetometer's heading agrees to within this [rad]", n(D.recovery_agree_rad)),
+        info("recovery_max_s", "recovery lasts at most this long after the last unknown rotation [s]", n(D.recovery_max_s)),
         info("rest_bias_enabled", "gyroscope bias estimation at rest", f(D.rest_bias_enabled)),
         info("motion_bias_enabled", "gyroscope bias estimation in motion, from the corrections", f(D.motion_bias_enabled)),
         info("tau_bias_rest_s", "time constant of the bias estimate at rest [s]", n(D.tau_bias_rest_s)),
@@ -159,6 +212,16 @@ impl ParamSet for HapsuitParams {
             "tau_mag_s" => self.tau_mag_s = positive(value)?,
             "acc_range_m_s2" => self.acc_range_m_s2 = positive(value)?,
             "acc_saturation_enabled" => self.acc_saturation_enabled = flag(value)?,
+            "gyr_range_rad_s" => self.gyr_range_rad_s = positive(value)?,
+            "recovery_enabled" => self.recovery_enabled = flag(value)?,
+            "tau_acc_recovery_s" => self.tau_acc_recovery_s = positive(value)?,
+            "tau_acc_quiet_s" => self.tau_acc_quiet_s = positive(value)?,
+            "quiet_gyr_rad_s" => self.quiet_gyr_rad_s = positive(value)?,
+            "quiet_acc_m_s2" => self.quiet_acc_m_s2 = positive(value)?,
+            "tau_mag_recovery_s" => self.tau_mag_recovery_s = positive(value)?,
+            "recovery_min_s" => self.recovery_min_s = number(value, 0.0, false)?,
+            "recovery_agree_rad" => self.recovery_agree_rad = positive(value)?,
+            "recovery_max_s" => self.recovery_max_s = positive(value)?,
             "rest_bias_enabled" => self.rest_bias_enabled = flag(value)?,
             "motion_bias_enabled" => self.motion_bias_enabled = flag(value)?,
             "tau_bias_rest_s" => self.tau_bias_rest_s = positive(value)?,

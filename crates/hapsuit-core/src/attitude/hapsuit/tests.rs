@@ -217,3 +217,62 @@ fn the_result_does_not_depend_on_the_sample_rate() {
     // seconds); they differ by less than a third of their error from the truth.
     assert!(est[0].angle_to(&est[1]) < 0.5 * DEG, "{} °", est[0].angle_to(&est[1]) / DEG);
 }
+
+/// A turn about the sensor's x at 600 °/s for 0.4 s (a flick), on top of `turning_rate`, read by
+/// a gyroscope of ±250 °/s: clipped at full scale (the largest count), so the filter loses about
+/// 140° of rotation. Returns the errors [°] at the burst's end and 1, 3 and 6 s after it, and the
+/// diagnostics.
+fn clipped_flick(p: HapsuitParams) -> ([f64; 4], HapsuitDiagnostics) {
+    let range = crate::session::device::PAPER_GYRO_RANGE_RAD_S;
+    let full_scale = range * 32767.0 / 32768.0;
+    let rate = |t: f64| turning_rate(t) + if (10.0..10.4).contains(&t) { Vector3::new(600.0 * DEG, 0.0, 0.0) } else { Vector3::zeros() };
+    let read = |t: f64| rate(t).map(|w| w.clamp(-full_scale, full_scale));
+    let mut f = HapsuitFilter::new(p);
+    let dt = 0.01;
+    let mut q = UnitQuaternion::identity();
+    let mut errors = [0.0; 4];
+    for k in 0..1700 {
+        let t = k as f64 * dt;
+        q *= UnitQuaternion::from_scaled_axis(rate(t) * dt);
+        let acc = q.inverse() * Vector3::new(0.0, 0.0, G);
+        let mag = q.inverse() * b_earth_ut();
+        f.update(&read(t), &acc, Some(&mag), dt);
+        for (i, at) in [10.4, 11.4, 13.4, 16.4].iter().enumerate() {
+            if (t - at).abs() < dt / 2.0 {
+                errors[i] = f.orientation().angle_to(&q) / DEG;
+            }
+        }
+    }
+    (errors, hapsuit(&f))
+}
+
+#[test]
+fn a_clipped_rate_is_detected_and_the_attitude_recovers_within_seconds() {
+    let (e, d) = clipped_flick(HapsuitParams::DEFAULT);
+    assert!(e[0] > 60.0, "the flick should lose most of its rotation: {e:?}");
+    assert!(d.rotation_unknown >= 30 && d.recovering_samples > 0 && !d.recovering, "{d:?}");
+    assert!(e[2] < 5.0 && e[3] < 1.0, "not recovered: {e:?}");
+    // Without the recovery the heading follows with τ_mag = 15 s: still far off.
+    let (slow, d) = clipped_flick(HapsuitParams { recovery_enabled: false, ..HapsuitParams::DEFAULT });
+    assert_eq!(d.rotation_unknown, 0);
+    assert!(slow[3] > 10.0 && slow[3] > 10.0 * e[3], "{slow:?} vs {e:?}");
+}
+
+#[test]
+fn rates_beyond_the_range_told_are_not_taken_as_clipped() {
+    // A device wider than the range the filter was told (BROAD's reads 900 °/s): its rates pass
+    // ±250 °/s without sticking there, so nothing is clipped; told the range, neither.
+    for full_scale in [None, Some(2000.0 * DEG)] {
+        let mut f = HapsuitFilter::default();
+        if let Some(r) = full_scale {
+            f.set_full_scale(r, 16.0 * G);
+        }
+        let dt = 0.005;
+        for k in 0..2000 {
+            let t = k as f64 * dt;
+            let w = Vector3::new(900.0 * DEG * (3.0 * t).sin(), 300.0 * DEG * (1.3 * t).cos(), 0.0);
+            f.update(&w, &Vector3::new(0.0, 0.0, G), None, dt);
+        }
+        assert_eq!(hapsuit(&f).rotation_unknown, 0, "{full_scale:?}");
+    }
+}
