@@ -216,6 +216,10 @@ impl Readings {
     }
 }
 
+/// A gap across which the sensor may have turned this much at the rate on its edges [rad] loses
+/// the rotation (tens of degrees in the fast moves of the MuJoCo subjects).
+const LOST_GAP_TURN_RAD: f64 = 20.0 * std::f64::consts::PI / 180.0;
+
 /// The estimator run over every sample, forward in time or backward (time reversed: the samples
 /// in reverse order with the rate negated; the corrections by gravity and the field do not
 /// depend on the direction of time).
@@ -296,8 +300,17 @@ fn run_filter(
                 good_since = time(k);
             }
         }
-        // A clipped rate or a long gap: the rotation over this step is not fully known.
-        if r.gyro_saturated[i] || (k > 0 && dt_s * 1e6 > lost_gap_us as f64) {
+        // A clipped rate, or a long gap in fast motion: the rotation over this step is not fully
+        // known. Any other long gap: it may not be (a fast move may hide in it; the rate curve
+        // bridges a calm one well).
+        if k > 0 && dt_s * 1e6 > lost_gap_us as f64 {
+            if rate(k - 1).norm().max(rate(k).norm()) * dt_s > LOST_GAP_TURN_RAD {
+                est.rotation_unknown();
+            } else {
+                est.rotation_uncertain();
+            }
+        }
+        if r.gyro_saturated[i] {
             est.rotation_unknown();
         }
         let mag = r.mag[i].map(|m| m - mag_offset_ut);

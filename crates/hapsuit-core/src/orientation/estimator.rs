@@ -77,6 +77,13 @@ impl OrientationEstimator for Estimator {
         }
     }
 
+    fn rotation_uncertain(&mut self) {
+        match self {
+            Estimator::Paper(e) => e.rotation_uncertain(),
+            Estimator::Hapsuit(e) => e.rotation_uncertain(),
+        }
+    }
+
     fn set_full_scale(&mut self, gyr_range_rad_s: f64, acc_range_m_s2: f64) {
         match self {
             Estimator::Paper(e) => e.set_full_scale(gyr_range_rad_s, acc_range_m_s2),

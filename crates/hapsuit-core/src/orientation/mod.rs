@@ -52,6 +52,11 @@ pub trait OrientationEstimator {
     /// until they agree again. The paper's filter, as printed, takes no notice.
     fn rotation_unknown(&mut self) {}
 
+    /// The rotation over the next sample may not be known (samples lost across which the sensor
+    /// may have turned): a method that can tell (hapsuit's, by the next magnetometer reading
+    /// against its field model) recovers if it was not. The paper's filter takes no notice.
+    fn rotation_uncertain(&mut self) {}
+
     /// The device's full scales [rad/s, m/s²] (its configuration, when known or changed), for a
     /// method that detects clipped readings (hapsuit's). The paper's filter takes no notice.
     fn set_full_scale(&mut self, _gyr_range_rad_s: f64, _acc_range_m_s2: f64) {}

@@ -95,6 +95,8 @@ pub struct HapsuitFilter {
     recovering: bool,
     /// The previous sample's rate was at full scale.
     gyr_clipped_before: bool,
+    /// The rotation may have been lost (`rotation_uncertain`): the next magnetometer reading tells.
+    check_rotation: bool,
     rest: rest::RestDetector,
     bias: gyro_bias::GyroBias,
     inclination: inclination::Inclination,
@@ -115,6 +117,7 @@ impl HapsuitFilter {
             since_unknown_s: f64::INFINITY,
             recovering: false,
             gyr_clipped_before: false,
+            check_rotation: false,
             rest: rest::RestDetector::new(&params),
             bias: gyro_bias::GyroBias::new(&params),
             inclination: inclination::Inclination::new(&params),
@@ -227,6 +230,10 @@ impl OrientationEstimator for HapsuitFilter {
                 let r_inertial_sensor = self.q_inertial_sensor.to_rotation_matrix().into_inner();
                 let was_learned = self.hard_iron.learned();
                 let (mag_inertial_ut, disturbed) = self.hard_iron.update(&r_inertial_sensor, mag_ut, dt_mag_s);
+                if std::mem::take(&mut self.check_rotation) && disturbed {
+                    // The field no longer fits its model: the inertial frame was lost.
+                    self.rotation_unknown();
+                }
                 if !was_learned && self.hard_iron.learned() {
                     self.heading.restart();
                 }
@@ -272,6 +279,12 @@ impl OrientationEstimator for HapsuitFilter {
         self.since_unknown_s = 0.0;
         self.hard_iron.reframe();
         self.set_recovering(true);
+    }
+
+    /// The next magnetometer reading is tested against the field model: off it, the rotation
+    /// was lost (as `rotation_unknown`).
+    fn rotation_uncertain(&mut self) {
+        self.check_rotation = self.params.recovery_enabled && self.params.mag_enabled;
     }
 
     /// Over `gyr_range_rad_s` and `acc_range_m_s2`.
