@@ -64,3 +64,14 @@ def estimate_orientation(gyr, acc, mag, rate_hz: float, method: str = "paper", *
     if not (rate_hz > 0.0 and math.isfinite(rate_hz)):
         raise ValueError(f"rate_hz must be positive and finite, got {rate_hz}")
     return _core.estimate_orientation(method, gyr, acc, mag, rate_hz, params)
+
+
+def error_deg(q_est, q_ref) -> np.ndarray:
+    """The angle [°] of the rotation between two orientations, per row of (N, 4) arrays
+    ``[w, x, y, z]`` (either sign of a quaternion): 2·acos|⟨q_est, q_ref⟩|."""
+    a = np.asarray(q_est, dtype=np.float64)
+    b = np.asarray(q_ref, dtype=np.float64)
+    if a.shape != b.shape or a.ndim != 2 or a.shape[1] != 4:
+        raise ValueError(f"expected two (N, 4) arrays of the same shape, got {a.shape} and {b.shape}")
+    dot = np.abs(np.einsum("ij,ij->i", a, b)) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
+    return np.degrees(2.0 * np.arccos(np.clip(dot, 0.0, 1.0)))
