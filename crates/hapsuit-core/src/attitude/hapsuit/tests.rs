@@ -276,3 +276,39 @@ fn rates_beyond_the_range_told_are_not_taken_as_clipped() {
         assert_eq!(hapsuit(&f).rotation_unknown, 0, "{full_scale:?}");
     }
 }
+
+#[test]
+fn the_full_scale_told_sets_what_is_saturated() {
+    // The same 3 g burst: clipped at ±2 g (no correction), a reading like any other at ±16 g.
+    for (range, saturated) in [(2.0 * G, true), (16.0 * G, false)] {
+        let mut f = HapsuitFilter::default();
+        f.set_full_scale(2000.0 * DEG, range);
+        for _ in 0..20 {
+            f.update(&Vector3::zeros(), &Vector3::new(2.0 * G, 0.0, G), None, 0.01);
+        }
+        assert_eq!(hapsuit(&f).acc_saturated > 0, saturated, "range {range}");
+    }
+}
+
+#[test]
+fn an_uncertain_rotation_is_recovered_from_only_when_the_field_says_it_was_lost() {
+    // Still, then a gap reported uncertain; across it the sensor turned 90° about z, or did not.
+    for (turn_deg, lost, recovery) in [(90.0, true, true), (0.0, false, true), (90.0, false, false)] {
+        let mut f = HapsuitFilter::new(HapsuitParams { recovery_enabled: recovery, ..HapsuitParams::DEFAULT });
+        let dt = 0.01;
+        let mut q = UnitQuaternion::identity();
+        for k in 0..1000 {
+            if k == 500 {
+                q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn_deg * DEG) * q;
+                f.rotation_uncertain();
+            }
+            f.update(&Vector3::zeros(), &(q.inverse() * Vector3::new(0.0, 0.0, G)), Some(&(q.inverse() * b_earth_ut())), dt);
+        }
+        let d = hapsuit(&f);
+        assert_eq!(d.rotation_unknown > 0, lost, "turn {turn_deg}°: {d:?}");
+        // Lost, the heading is found again from the field within the 5 s left (to the 2° at which
+        // the recovery ends and the normal τ_mag = 15 s takes over); without the recovery, not.
+        let off_deg = f.orientation().angle_to(&q) / DEG;
+        assert!(if recovery { off_deg < 2.5 } else { off_deg > 45.0 }, "turn {turn_deg}°, recovery {recovery}: {off_deg} ° off");
+    }
+}
