@@ -51,7 +51,7 @@ impl DeviceSettings {
 
     /// True when any axis is at full scale: within 1.5 LSB of 16-bit quantisation of the range (a
     /// clipped reading is the largest count, ±32767 or −32768).
-    pub fn at_full_scale(v: &[f64; 3], range: f64) -> bool {
+    fn at_full_scale(v: &[f64; 3], range: f64) -> bool {
         let margin = full_scale_margin(range);
         v.iter().any(|x| x.abs() >= range - margin)
     }
