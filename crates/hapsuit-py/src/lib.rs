@@ -21,6 +21,7 @@ mod teleop;
 
 // --- live system ---
 mod proto;
+mod engagement;
 mod pipeline;
 mod py_backend;
 mod runtime;
@@ -49,6 +50,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- live system ---
     proto::register(m)?;
     pipeline::register(m)?;
+    engagement::register(m)?;
     runtime::register(m)?;
     sim_suit::register(m)?;
     fault_proxy::register(m)?;

@@ -49,7 +49,7 @@ const COMMANDS: [&str; 9] =
     ["estop", "release_estop", "engage", "disengage", "toggle", "calibrate_start", "calibrate_retry", "recalibrate_n", "load_calibration"];
 
 /// The arm a command names: its `"side"`, `"left"` or `"right"`.
-fn command_side(name: &str, cmd: &Bound<'_, PyDict>) -> Result<Side, String> {
+pub(crate) fn command_side(name: &str, cmd: &Bound<'_, PyDict>) -> Result<Side, String> {
     let expected = format!("{name} needs a \"side\": \"left\" or \"right\"");
     match cmd.get_item("side").map_err(|e| e.to_string())? {
         None => Err(expected),

@@ -3,8 +3,10 @@
   hapsuit pbd extract RECORDING... --out DEMOS   teleoperation recordings → demonstrations cut
                                                  into approach, grasp, transport, release, retreat
   hapsuit pbd learn DEMOS --out SKILL            a DMP per moving phase, the grip from the demos
-  hapsuit pbd run SKILL --robot mujoco|sim --objects NAME@X,Y --targets NAME@X,Y
-                                                 the skill played for new object/target places
+  hapsuit pbd run SKILL --robot mujoco|sim|baxter --objects NAME@X,Y --targets NAME@X,Y
+                                                 the skill played for new object/target places,
+                                                 under the pipeline's clutch and e-stop rules
+                                                 (Ctrl-C is the e-stop)
   hapsuit pbd demonstrate --out DIR --objects ... --targets ...
                                                  scripted demonstrations in MuJoCo, recorded as
                                                  teleoperation is (not simulated operators)
@@ -52,13 +54,24 @@ def _learn(args, console: Console) -> int:
     return 0
 
 
-def _robot(kind: str, objects: list[tuple[str, float, float]]):
-    if kind == "mujoco":
+def _robot(args, objects: list[tuple[str, float, float]], side: str):
+    """(robot, table top z [m], where(name) → the object's centre or None when unknown)."""
+    if args.robot == "baxter":
+        from hapsuit.robots.baxter import BaxterBackend, BaxterError
+        from hapsuit.robots.mujoco_model import TABLE
+
+        try:
+            robot = BaxterBackend(master_uri=args.master_uri, ros_ip=args.ros_ip, sides=[side],
+                                  speed_ratio=args.speed_ratio)
+        except BaxterError as e:
+            raise ValueError(f"--robot baxter: {e}") from None
+        return robot, args.table_z_m if args.table_z_m is not None else TABLE.top_z_m, lambda name: None
+    if args.robot == "mujoco":
         from hapsuit.robots.mujoco import MujocoRobot
         from hapsuit.robots.mujoco_model import TABLE
 
         robot = MujocoRobot(objects=objects)
-        return robot, TABLE.top_z_m, lambda name: robot.object_position_m(name)
+        return robot, TABLE.top_z_m, lambda name: robot.object_position_m(name).tolist()
     from hapsuit.robots.sim import SimRobot
 
     robot = SimRobot()
@@ -66,13 +79,16 @@ def _robot(kind: str, objects: list[tuple[str, float, float]]):
         robot.add_object(name, x, y)
 
     def where(name):
-        return next(o["position_m"] for o in robot.objects() if o["name"] == name)
+        return list(next(o["position_m"] for o in robot.objects() if o["name"] == name))
 
     return robot, robot.table_z_m, where
 
 
 def _run(args, console: Console) -> int:
+    import signal
+
     from hapsuit.pbd.execute import run_skill
+    from hapsuit.pbd.gate import SkillGate
     from hapsuit.pbd.skill import Skill
     from hapsuit.robots.sim import pick_and_place_succeeded
 
@@ -81,17 +97,31 @@ def _run(args, console: Console) -> int:
     if len(objects) != 1 or len(targets) != 1:
         raise ValueError("--objects and --targets: give one object and one target, NAME@X,Y each")
     name, ox, oy = objects[0]
-    robot, table_z, where = _robot(args.robot, objects)
-    start = list(where(name))
-    report = run_skill(skill, robot, (ox, oy), targets[0][1:], table_z)
-    end = list(where(name))
-    target = [targets[0][1], targets[0][2], end[2]]
-    ok = pick_and_place_succeeded(start, end, target)
-    result = {"robot": args.robot, "object": name, "start_m": start, "end_m": end, "target_m": target,
-              "placed_error_m": float(((end[0] - target[0]) ** 2 + (end[1] - target[1]) ** 2) ** 0.5),
-              "success": ok, "completion_time_s": report.completion_time_s, "grasped": report.grasped,
-              "grip_force_n": report.grip_force_n, "settle_error_m": report.settle_error_m,
-              "clamped_commands": report.clamped_commands}
+    robot, table_z, where = _robot(args, objects, skill.side)
+    gate = SkillGate(robot, skill.side)
+    gate.command({"name": "engage", "side": skill.side})  # the operator's start
+    # Ctrl-C is the e-stop: both arms hold, the robot's own stop, nothing commanded after it.
+    previous = signal.signal(signal.SIGINT, lambda *_: gate.command({"name": "estop"}))
+    try:
+        start = where(name)
+        report = run_skill(skill, robot, (ox, oy), targets[0][1:], table_z, gate=gate,
+                           speed_ratio=args.speed_ratio if args.robot == "baxter" else None)
+        end = where(name)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if args.robot == "baxter":
+            robot.close()
+    result = {"robot": args.robot, "object": name, "start_m": start, "end_m": end,
+              "completion_time_s": report.completion_time_s, "grasped": report.grasped,
+              "grip_force_n": report.grip_force_n, "grasp_offset_m": report.grasp_offset_m,
+              "settle_error_m": report.settle_error_m, "clamped_commands": report.clamped_commands,
+              "stopped": report.stopped}
+    ok = report.stopped is None and report.grasped
+    if start is not None and end is not None:  # a simulated world: where the object went
+        target = [targets[0][1], targets[0][2], end[2]]
+        ok = ok and pick_and_place_succeeded(start, end, target)
+        result.update(target_m=target, success=ok,
+                      placed_error_m=float(((end[0] - target[0]) ** 2 + (end[1] - target[1]) ** 2) ** 0.5))
     console.print(json.dumps(result, indent=1))
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
@@ -153,10 +183,17 @@ def register(sub) -> None:
     lrn.add_argument("--out", required=True, metavar="SKILL", help="the skill file (.json)")
     r = s.add_parser("run", help="play a skill for new object and target places")
     r.add_argument("skill", metavar="SKILL")
-    r.add_argument("--robot", choices=("mujoco", "sim"), default="mujoco")
+    r.add_argument("--robot", choices=("mujoco", "sim", "baxter"), default="mujoco",
+                   help="MuJoCo physics, the kinematic simulator, or the real Baxter over ROS 1 (default mujoco)")
     r.add_argument("--objects", required=True, help="the object, NAME@X,Y [m, base frame]")
     r.add_argument("--targets", required=True, help="where it goes, NAME@X,Y [m, base frame]")
     r.add_argument("--json", metavar="FILE", help="also write the result there")
+    ros = r.add_argument_group("ROS 1 (--robot baxter)")
+    ros.add_argument("--master-uri", help="ROS_MASTER_URI (default: the environment's)")
+    ros.add_argument("--ros-ip", help="ROS_IP: this machine's address on the robot's network (default: the environment's)")
+    ros.add_argument("--speed-ratio", type=float, default=0.3, help="Baxter's joint speed ratio, 0..1 (default 0.3)")
+    ros.add_argument("--table-z-m", type=float, help="the table top's height in Baxter's base frame [m] "
+                     "(default the MuJoCo world's, -0.25)")
     d = s.add_parser("demonstrate", help="scripted demonstrations in MuJoCo, recorded as MCAP")
     d.add_argument("--out", required=True, metavar="DIR")
     d.add_argument("--objects", required=True, help="the ball's start of each demonstration, NAME@X,Y;...")

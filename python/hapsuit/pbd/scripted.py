@@ -83,8 +83,8 @@ def demonstrate(path: Path, object_xy_m, target_xy_m, speed_m_s: float = 0.25, s
     drv.hold_until(o + GRASP_HEIGHT_M * up, lambda: False, 2 * ball.radius_m / GRIPPER.speed_m_s + 0.5)
     mid = (o + g) / 2
     drv.follow(min_jerk([o + GRASP_HEIGHT_M * up, o + CLEARANCE_M * up, mid + (CLEARANCE_M + 0.05) * up,
-                         g + CLEARANCE_M * up, g + (GRASP_HEIGHT_M + 0.01) * up], speed_m_s, dt))
+                         g + CLEARANCE_M * up, g + GRASP_HEIGHT_M * up], speed_m_s, dt))
     drv.gripper(GRIPPER.closed_opening_m + GRIPPER.stroke_m)
-    drv.hold_until(g + (GRASP_HEIGHT_M + 0.01) * up, lambda: False, 0.8)
-    drv.follow(min_jerk([g + (GRASP_HEIGHT_M + 0.01) * up, g + ABOVE_M * up], speed_m_s, dt))
+    drv.hold_until(g + GRASP_HEIGHT_M * up, lambda: False, 0.8)
+    drv.follow(min_jerk([g + GRASP_HEIGHT_M * up, g + ABOVE_M * up], speed_m_s, dt))
     return rec.finish(), robot

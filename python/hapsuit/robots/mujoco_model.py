@@ -24,6 +24,11 @@ SIDES = ("left", "right")
 ARM_JOINTS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
 #: Physics step [s]: stiff position servos and finger contacts want ≤ 2 ms.
 TIMESTEP_S = 0.002
+#: Iterations of MuJoCo's no-slip solver (``mjOption.noslip_iterations``), run after the main
+#: solver. MuJoCo's contacts are soft, friction included: without it a tennis ball squeezed at
+#: 35 N between μ = 1 pads creeps down through the grip at about 2 mm/s and drops out after some
+#: 5 s of carrying, which no real grip does (the friction available is 60 times its weight).
+NOSLIP_ITERATIONS = 5
 
 
 @dataclass(frozen=True)
@@ -164,15 +169,21 @@ def _add_table(spec: mujoco.MjSpec, t: TableSpec) -> None:
                             friction=[0.5, 0.01, 0.0001], rgba=[0.55, 0.4, 0.25, 1])
 
 
+#: Contact dimensions of the objects: 6 (normal, two sliding, torsional and two rolling), so the
+#: rolling friction given with each object acts; with 4 MuJoCo drops the rolling coefficient and a
+#: ball set down with the slightest spin rolls on across the table without ever slowing.
+OBJECT_CONDIM = 6
+
+
 def _add_object(spec: mujoco.MjSpec, o: ObjectSpec, x_m: float, y_m: float, table_z_m: float) -> None:
     body = spec.worldbody.add_body(name=o.name, pos=[x_m, y_m, table_z_m + o.height_m / 2])
     body.add_freejoint(name=f"{o.name}_free")
     if o.shape == "sphere":
         body.add_geom(name=o.name, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[o.radius_m, 0, 0],
-                      mass=o.mass_kg, friction=[o.friction, 0.01, 0.0001], condim=4, rgba=[0.8, 0.9, 0.2, 1])
+                      mass=o.mass_kg, friction=[o.friction, 0.01, 0.0001], condim=OBJECT_CONDIM, rgba=[0.8, 0.9, 0.2, 1])
     else:
         body.add_geom(name=o.name, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[o.radius_m, o.height_m / 2, 0],
-                      mass=o.mass_kg, friction=[o.friction, 0.01, 0.0001], condim=4, rgba=[0.6, 0.8, 1.0, 0.8])
+                      mass=o.mass_kg, friction=[o.friction, 0.01, 0.0001], condim=OBJECT_CONDIM, rgba=[0.6, 0.8, 1.0, 0.8])
 
 
 def _add_box(spec: mujoco.MjSpec, name: str, x_m: float, y_m: float, half_m: tuple[float, float, float],
@@ -196,6 +207,7 @@ def build_model(objects: list[tuple[str, float, float]] = (), urdf_path: Path | 
     spec.option.timestep = TIMESTEP_S
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.noslip_iterations = NOSLIP_ITERATIONS
     _add_arm_servos(spec)
     for side in SIDES:
         _add_gripper(spec, side, gripper)
