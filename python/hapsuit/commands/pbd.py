@@ -59,11 +59,12 @@ def _robot(args, objects: list[tuple[str, float, float]], side: str):
     if args.robot == "baxter":
         from hapsuit.robots.baxter import BaxterBackend, BaxterError
         from hapsuit.robots.mujoco_model import TABLE
+        from hapsuit.ros.environment import RosSetupError
 
         try:
             robot = BaxterBackend(master_uri=args.master_uri, ros_ip=args.ros_ip, sides=[side],
                                   speed_ratio=args.speed_ratio)
-        except BaxterError as e:
+        except (BaxterError, RosSetupError) as e:
             raise ValueError(f"--robot baxter: {e}") from None
         return robot, args.table_z_m if args.table_z_m is not None else TABLE.top_z_m, lambda name: None
     if args.robot == "mujoco":

@@ -99,13 +99,16 @@ def _trial(kind: str, skill, object_xy, target_xy) -> dict:
     end = robot.object_position_m("tennis_ball")
     placed = pick_and_place_succeeded(start, end, [*target_xy, end[2]])
     return {"placed": placed, "collision": contact.touched, "success": placed and not contact.touched,
-            "time_s": t_s, "clamped": robot.clamped_commands}
+            "time_s": t_s, "clamped": robot.clamped_commands,
+            "error_m": float(np.hypot(end[0] - target_xy[0], end[1] - target_xy[1]))}
 
 
 def _summary(results: list[dict]) -> dict:
     return {"trials": len(results), "successes": sum(r["success"] for r in results),
             "placed": sum(r["placed"] for r in results), "collisions": sum(r["collision"] for r in results),
-            "clamped_commands": sum(r["clamped"] for r in results)}
+            "clamped_commands": sum(r["clamped"] for r in results),
+            "placed_error_m": {"mean": float(np.mean([r["error_m"] for r in results])) if results else None,
+                               "max": float(np.max([r["error_m"] for r in results])) if results else None}}
 
 
 def evaluate(n_demos: int = 5, n_trials: int = 30, n_outside: int = 10, seed: int = 0, progress=None) -> dict:
