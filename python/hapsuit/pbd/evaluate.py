@@ -138,6 +138,7 @@ def evaluate(n_demos: int = 5, n_trials: int = 30, n_outside: int = 10, seed: in
         "demonstrations": "scripted (hapsuit.pbd.scripted), not simulated operators through suit → pipeline → robot",
         "demos": n_demos, "trials": n_trials, "successes": inside["successes"],
         "collisions": inside["collisions"], "placed": inside["placed"], "clamped_commands": inside["clamped_commands"],
+        "placed_error_m": inside["placed_error_m"],
         "baseline": _summary(runs["inside"]["baseline"]),
         "outside": {"offset_m": OUTSIDE_M, **_summary(runs["outside"]["skill"]),
                     "baseline": _summary(runs["outside"]["baseline"])},
