@@ -5,6 +5,7 @@ after it; a disengaged arm holds, gets no command, and goes on when engaged agai
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from hapsuit.pbd.execute import run_skill
 from hapsuit.pbd.gate import SkillGate
@@ -51,7 +52,8 @@ class CountingRobot(SimRobot):
         super().command_gripper(side, opening_m)
 
 
-def test_an_estop_mid_skill_stops_the_robot_and_nothing_is_commanded_after_it():
+@pytest.mark.parametrize("how", ["command", "request"])  # from a thread / from a signal handler
+def test_an_estop_mid_skill_stops_the_robot_and_nothing_is_commanded_after_it(how):
     robot = CountingRobot()
     gate = SkillGate(robot, "right")
     assert gate.command({"name": "engage", "side": "right"})["ok"]
@@ -59,10 +61,10 @@ def test_an_estop_mid_skill_stops_the_robot_and_nothing_is_commanded_after_it():
 
     def tick():
         if robot.ticks == at:
-            assert gate.command({"name": "estop"})["changed"]
+            getattr(gate, how)({"name": "estop"})
 
     report = run_skill(small_skill(), robot, OBJECT_XY, TARGET_XY, robot.table_z_m, on_tick=tick, gate=gate)
-    assert report.stopped == "emergency stop"
+    assert report.stopped == "emergency stop" and gate.replies[-1]["changed"]
     assert any(t < at for t, _, _ in robot.commands)
     assert [c for c in robot.commands if c[0] >= at] == []
     assert not robot.read_state().arms["right"].enabled  # the robot's own stop

@@ -102,7 +102,7 @@ def _run(args, console: Console) -> int:
     gate = SkillGate(robot, skill.side)
     gate.command({"name": "engage", "side": skill.side})  # the operator's start
     # Ctrl-C is the e-stop: both arms hold, the robot's own stop, nothing commanded after it.
-    previous = signal.signal(signal.SIGINT, lambda *_: gate.command({"name": "estop"}))
+    previous = signal.signal(signal.SIGINT, lambda *_: gate.request({"name": "estop"}))
     try:
         start = where(name)
         report = run_skill(skill, robot, (ox, oy), targets[0][1:], table_z, gate=gate,

@@ -101,22 +101,33 @@ class ArmDriver:
     def hand_m(self) -> np.ndarray:
         return self.model.fk(self.robot.read_state().arms[self.side].q_rad)[:3, 3]
 
+    def _send(self, command: Callable[[], None]) -> bool:
+        """One robot command, through the gate if there is one (False: the arm holds now)."""
+        if self.gate is None:
+            command()
+            return True
+        return self.gate.send(command)
+
     def gripper(self, opening_m: float) -> None:
-        self._wait_engaged()
         self.opening_command_m = float(opening_m)
-        self.robot.command_gripper(self.side, self.opening_command_m)
+        while True:
+            self._wait_engaged()
+            if self._send(lambda: self.robot.command_gripper(self.side, self.opening_command_m)):
+                return
 
     def step(self, p_base_m) -> None:
-        self._wait_engaged()
         T = np.eye(4)
         T[:3, :3] = self.R_base_hand
         T[:3, 3] = p_base_m
-        # The velocity box is velocity limit × dt_s: dt_s × speed_ratio boxes at the robot's speed.
-        self.q_command_rad, report = self.model.clik(self.q_command_rad, T, method="damped",
-                                                dt_s=self.dt_s * self.speed_ratio, iterations=5,
-                                                posture=BAXTER_NEUTRAL_Q_RAD)
+        while True:
+            self._wait_engaged()
+            # The velocity box is velocity limit × dt_s: dt_s × speed_ratio boxes at the robot's speed.
+            q, report = self.model.clik(self.q_command_rad, T, method="damped", dt_s=self.dt_s * self.speed_ratio,
+                                        iterations=5, posture=BAXTER_NEUTRAL_Q_RAD)
+            if self._send(lambda: self.robot.command_joints(self.side, q)):
+                break
+        self.q_command_rad = q
         self.command_error_m = float(report["position_error_m"])
-        self.robot.command_joints(self.side, self.q_command_rad)
         self._advance()
 
     def follow(self, path_base_m: np.ndarray, timeout_s: float = 3.0) -> float:
