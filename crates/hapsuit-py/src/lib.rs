@@ -22,6 +22,7 @@ mod teleop;
 
 // --- live system ---
 mod proto;
+mod engagement;
 mod pipeline;
 mod py_backend;
 mod runtime;
@@ -50,6 +51,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- live system ---
     proto::register(m)?;
     pipeline::register(m)?;
+    engagement::register(m)?;
     runtime::register(m)?;
     sim_suit::register(m)?;
     fault_proxy::register(m)?;
