@@ -24,6 +24,10 @@ DEVICES = ("paper", "wide")
 CALIBRATION_FORMAT: str = _core.CALIBRATION_FORMAT
 #: The orientation method ``process`` uses unless told otherwise (the core's ``Method::OFFLINE_DEFAULT``).
 DEFAULT_METHOD: str = _core.OFFLINE_DEFAULT_METHOD
+#: How ``process`` finds the arms' segment vectors unless told otherwise (the core's
+#: ``GeometryMethod::OFFLINE_DEFAULT``): ``functional`` (learnt from the warm-up) or ``poses`` (the paper's).
+DEFAULT_GEOMETRY: str = _core.OFFLINE_DEFAULT_GEOMETRY
+GEOMETRIES = ("functional", "poses")
 
 forward_kinematics = _core.arm_forward_kinematics
 joint_angles = _core.arm_joint_angles
@@ -67,23 +71,28 @@ def save_calibration(calibration: dict, path: Path) -> None:
 def process(session: Path, out: Path, method: str = DEFAULT_METHOD, settings: dict | None = None,
             rate_hz: float = 100.0, calibration: Path | None = None,
             recalibrate_n: bool = False, max_pose_misfit_deg: float | None = None,
-            offline: dict[str, bool] | None = None) -> dict:
+            offline: dict[str, bool] | None = None, geometry: str | None = None) -> dict:
     """Processes a session folder into ``out/arms.csv`` and ``out/calibration.json``; returns the
     core's result (calibration, per-sensor diagnostics, rows). ``method``: an orientation method
     (:data:`DEFAULT_METHOD` unless given), ``settings`` its parameters over the core's offline
     settings for it. ``calibration``: a saved
     calibration to use as it is, or (``recalibrate_n``) to re-do from this session's N-pose.
     ``max_pose_misfit_deg``: the calibration's refusal limit (default 30°, the core's). ``offline``: the
-    offline steps switched by name, for ablations (``mag_whole_session``, ``smooth``; all on)."""
+    offline steps switched by name, for ablations (``mag_whole_session``, ``smooth``, ``girdle``; all
+    on). ``geometry``: how the arms' segment vectors are found, ``functional`` (the joint centres
+    learnt from the warm-up's accelerations, and the girdle's rhythm) or ``poses`` (the paper's: the
+    stated lengths on the three-pose mountings); :data:`DEFAULT_GEOMETRY` unless given."""
     toml_text, imu = _read_session(Path(session))
     cal = load_calibration(calibration) if calibration is not None else None
     r = _core.process(toml_text, imu, method, settings or {}, float(rate_hz), cal, recalibrate_n,
-                      max_pose_misfit_deg, offline)
+                      max_pose_misfit_deg, offline, geometry)
     out = Path(out)
     write_text_atomic(out / "arms.csv", r["arms_csv"])
     report = dict(r["calibration"])
     report["sensors"] = r["sensors"]
     report["method"] = method
+    report["geometry"] = r["geometry"]
+    report["arm_vectors"] = r["arm_vectors"]
     write_json_atomic(out / "calibration.json", report)
     return r
 

@@ -1,6 +1,6 @@
 """The evaluation's reference peer for arm motion capture: offline VQF 9D (PyPI ``vqf``, its
 defaults) on each sensor, its magnetometer corrected by a sphere fit of the whole session's
-readings (hard iron), then hapsuit's own three-pose calibration and body solver
+readings (hard iron), then hapsuit's own calibration (three poses, and the arms' geometry) and body solver
 (``hapsuit._core.arms_from_orientations``), so that only the orientation estimator differs from
 ``hapsuit process``."""
 
@@ -61,11 +61,14 @@ def vqf_track(s: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return grid, np.ascontiguousarray(enu_to_nwu(np.asarray(q_enu)))
 
 
-def process(session: Path, out: Path, rate_hz: float = 100.0, max_pose_misfit_deg: float | None = None) -> dict:
-    """Writes ``out/arms.csv`` of the reference for ``session``; returns the calibration."""
+def process(session: Path, out: Path, rate_hz: float = 100.0, max_pose_misfit_deg: float | None = None,
+            geometry: str | None = None, offline: dict[str, bool] | None = None) -> dict:
+    """Writes ``out/arms.csv`` of the reference for ``session``; returns the calibration.
+    ``geometry``, ``offline``: as for :func:`hapsuit.arms.process`."""
     session = Path(session)
     toml_text = (session / "session.toml").read_text(encoding="utf-8")
     tracks = {name: vqf_track(s) for name, s in read_imu_csv(session / "imu.csv").items()}
-    r = _core.arms_from_orientations(toml_text, tracks, rate_hz, max_pose_misfit_deg)
+    r = _core.arms_from_orientations(toml_text, tracks, rate_hz, max_pose_misfit_deg,
+                                     (session / "imu.csv").read_bytes(), geometry, offline)
     write_text_atomic(Path(out) / "arms.csv", r["arms_csv"])
     return r["calibration"]

@@ -41,7 +41,8 @@ class Score:
     error: str = ""
 
 
-def ideal_process(session: Path, out: Path, max_pose_misfit_deg: float | None = None) -> None:
+def ideal_process(session: Path, out: Path, max_pose_misfit_deg: float | None = None, geometry: str | None = None,
+                  offline: dict[str, bool] | None = None) -> None:
     """``out/arms.csv`` from the boards' true orientations (``truth_sensors.csv``)."""
     tracks: dict[str, list] = {}
     for line in Path(session, "truth_sensors.csv").read_text(encoding="utf-8").splitlines()[1:]:
@@ -52,21 +53,25 @@ def ideal_process(session: Path, out: Path, max_pose_misfit_deg: float | None = 
         a = np.array(rows)
         arrays[name] = (a[:, 0].astype(np.int64), np.ascontiguousarray(a[:, 1:5]))
     toml_text = Path(session, "session.toml").read_text(encoding="utf-8")
-    r = _core.arms_from_orientations(toml_text, arrays, 100.0, max_pose_misfit_deg)
+    r = _core.arms_from_orientations(toml_text, arrays, 100.0, max_pose_misfit_deg,
+                                     Path(session, "imu.csv").read_bytes(), geometry, offline)
     write_text_atomic(Path(out) / "arms.csv", r["arms_csv"])
 
 
 def score_one(args) -> Score:
-    session, spec, method, work, max_pose_misfit_deg = args
+    session, spec, method, work, max_pose_misfit_deg, geometry, offline = args
     out = Path(work) / method / spec.name
     s = Score(session=spec.name, subject=spec.subject, variant=f"{spec.scenario}-{spec.device}", method=method)
     try:
         if method in ("paper", "hapsuit"):
-            arms.process(session, out, method=method, max_pose_misfit_deg=max_pose_misfit_deg)
+            arms.process(session, out, method=method, max_pose_misfit_deg=max_pose_misfit_deg, geometry=geometry,
+                         offline=offline)
         elif method == "vqf":
-            arms_reference.process(session, out, max_pose_misfit_deg=max_pose_misfit_deg)
+            arms_reference.process(session, out, max_pose_misfit_deg=max_pose_misfit_deg, geometry=geometry,
+                                   offline={k: v for k, v in (offline or {}).items() if k == "girdle"})
         else:
-            ideal_process(session, out, max_pose_misfit_deg)
+            ideal_process(session, out, max_pose_misfit_deg, geometry,
+                          {k: v for k, v in (offline or {}).items() if k == "girdle"})
         results = arms.evaluate(session, out)
     except Exception as e:  # noqa: BLE001 - any method's failure is a row of the table, not a crash
         s.error = (str(e).splitlines() or [type(e).__name__])[0]
@@ -81,8 +86,12 @@ def score_one(args) -> Score:
 
 
 def run(sessions: list[tuple[Path, SessionSpec]], methods, work: Path, jobs: int = 2,
-        max_pose_misfit_deg: float | None = None) -> list[Score]:
-    todo = [(folder, spec, m, work, max_pose_misfit_deg) for folder, spec in sessions for m in methods]
+        max_pose_misfit_deg: float | None = None, geometry: str | None = None,
+        offline: dict[str, bool] | None = None) -> list[Score]:
+    """Every session by every method; ``geometry`` and ``offline`` (the steps switched off by
+    name) as for :func:`hapsuit.arms.process`, for every method (``vqf`` and ``ideal`` take only
+    ``girdle`` of the steps)."""
+    todo = [(folder, spec, m, work, max_pose_misfit_deg, geometry, offline) for folder, spec in sessions for m in methods]
     if jobs <= 1:
         return [score_one(t) for t in todo]
     with ProcessPoolExecutor(max_workers=jobs) as pool:

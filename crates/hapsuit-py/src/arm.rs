@@ -4,6 +4,8 @@
 
 use hapsuit_core::arm::calibration::{Calibration, SensorResidual};
 use hapsuit_core::arm::evaluation::compare;
+use hapsuit_core::arm::functional::{ArmVectors, GeometryMethod};
+use hapsuit_core::arm::girdle::GirdleRhythm;
 use hapsuit_core::arm::process::{process_session, CalibrationSource, ProcessParams};
 use hapsuit_core::arm::{joint_angles, Segment, Side};
 use hapsuit_core::frames::{quat_from_wxyz, quat_to_wxyz};
@@ -120,10 +122,35 @@ fn set_offline_steps(p: &mut ProcessParams, offline: Option<&Bound<'_, PyDict>>)
         match name.as_str() {
             "mag_whole_session" => p.mag_whole_session = on,
             "smooth" => p.smooth = on,
-            _ => return Err(PyValueError::new_err(format!("unknown offline step '{name}'; known: mag_whole_session, smooth"))),
+            "girdle" => p.girdle = on.then(GirdleRhythm::literature),
+            _ => return Err(PyValueError::new_err(format!("unknown offline step '{name}'; known: mag_whole_session, smooth, girdle"))),
         }
     }
     Ok(())
+}
+
+/// The arms' geometry by name (`poses` or `functional`; default `GeometryMethod::OFFLINE_DEFAULT`)
+/// and the offline steps switched by name.
+pub(crate) fn geometry_params(p: &mut ProcessParams, geometry: Option<&str>, offline: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+    if let Some(g) = geometry {
+        p.geometry = g.parse::<GeometryMethod>().map_err(PyValueError::new_err)?;
+    }
+    set_offline_steps(p, offline)
+}
+
+/// Each arm's functional segment vectors, for the report: {side: {upperarm_sensor_m,
+/// forearm_sensor_m, residual_rms_m_s2, windows}}.
+pub(crate) fn arm_vectors_dict<'py>(py: Python<'py>, vectors: &[ArmVectors]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for v in vectors {
+        let e = PyDict::new(py);
+        e.set_item("upperarm_sensor_m", <[f64; 3]>::from(v.upperarm_sensor_m).to_vec())?;
+        e.set_item("forearm_sensor_m", <[f64; 3]>::from(v.forearm_sensor_m).to_vec())?;
+        e.set_item("residual_rms_m_s2", v.fit.residual_rms_m_s2)?;
+        e.set_item("windows", v.fit.windows)?;
+        d.set_item(v.side.name(), e)?;
+    }
+    Ok(d)
 }
 
 /// Processes a session from the text of `session.toml` and the bytes of `imu.csv` with `method`
@@ -131,9 +158,10 @@ fn set_offline_steps(p: &mut ProcessParams, offline: Option<&Bound<'_, PyDict>>)
 /// (a dict as returned) is used as it is, or re-done from the N-pose when `recalibrate_n` is set;
 /// without it the session's poses calibrate. Returns `arms_csv`, `calibration` and per-sensor
 /// `sensors` diagnostics. `offline` switches the offline steps by name (`mag_whole_session`,
-/// `smooth`; all on by default). Errors name the file, line and field.
+/// `smooth`, `girdle`; all on by default). `geometry`: how the arms' segment vectors are found,
+/// `functional` (from the warm-up) or `poses` (the paper's). Errors name the file, line and field.
 #[pyfunction]
-#[pyo3(signature = (session_toml, imu_csv, method=None, params=None, rate_hz=100.0, calibration=None, recalibrate_n=false, max_pose_misfit_deg=None, offline=None))]
+#[pyo3(signature = (session_toml, imu_csv, method=None, params=None, rate_hz=100.0, calibration=None, recalibrate_n=false, max_pose_misfit_deg=None, offline=None, geometry=None))]
 #[allow(clippy::too_many_arguments)]
 fn process<'py>(
     py: Python<'py>,
@@ -146,6 +174,7 @@ fn process<'py>(
     recalibrate_n: bool,
     max_pose_misfit_deg: Option<f64>,
     offline: Option<&Bound<'py, PyDict>>,
+    geometry: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if !(rate_hz > 0.0 && rate_hz <= 1000.0) {
         return Err(PyValueError::new_err(format!("rate_hz must be in (0, 1000], got {rate_hz}")));
@@ -157,7 +186,7 @@ fn process<'py>(
     if let Some(m) = max_pose_misfit_deg {
         p.calibration.max_pose_misfit_deg = m;
     }
-    set_offline_steps(&mut p, offline)?;
+    geometry_params(&mut p, geometry, offline)?;
     let source = match (calibration.map(calibration_from_dict).transpose()?, recalibrate_n) {
         (None, false) => CalibrationSource::Poses,
         (None, true) => return Err(PyValueError::new_err("an N-pose re-calibration needs a saved calibration to keep the heading of")),
@@ -184,6 +213,8 @@ fn process<'py>(
     t.set_item("write_s", timings[2])?;
     d.set_item("timings", t)?;
     d.set_item("calibration", calibration_dict(py, &out.calibration)?)?;
+    d.set_item("geometry", p.geometry.name())?;
+    d.set_item("arm_vectors", arm_vectors_dict(py, &out.arm_vectors)?)?;
     let sensors = PyDict::new(py);
     for s in &out.sensors {
         let e = PyDict::new(py);
@@ -297,5 +328,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(arm_pose_joint_angles, m)?)?;
     m.add("CALIBRATION_FORMAT", CALIBRATION_FORMAT)?;
     m.add("OFFLINE_DEFAULT_METHOD", Method::OFFLINE_DEFAULT.name())?;
+    m.add("OFFLINE_DEFAULT_GEOMETRY", GeometryMethod::OFFLINE_DEFAULT.name())?;
     Ok(())
 }

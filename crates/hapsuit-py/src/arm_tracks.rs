@@ -3,30 +3,36 @@
 //! track from another estimator (the evaluation's reference peer, offline VQF), so that only the
 //! orientation estimator differs between the two.
 
-use hapsuit_core::arm::calibration::{Calibration, CalibrationParams};
-use hapsuit_core::arm::process::{pose_windows, SensorResult};
-use hapsuit_core::arm::{BodySolver, BodySolverParams, Pose, Side, SensorTrack};
+use hapsuit_core::arm::functional::GeometryMethod;
+use hapsuit_core::arm::process::{calibrate_and_solve, CalibrationSource, ProcessParams, SensorResult};
 use hapsuit_core::frames::quat_from_wxyz;
 use hapsuit_core::orientation::Diagnostics;
-use hapsuit_core::session::{write_arms_csv, SessionMeta};
+use hapsuit_core::session::{parse_imu_csv, write_arms_csv, SessionMeta};
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arm::calibration_dict;
+use crate::arm::{arm_vectors_dict, calibration_dict, geometry_params};
 use crate::errors::value_error;
 
 /// `arms.csv` and the calibration from orientation tracks: `tracks` maps each sensor name of
-/// `session.toml` to (t_us [N], q_earth_sensor [N×4, w x y z], NWU earth).
+/// `session.toml` to (t_us [N], q_earth_sensor [N×4, w x y z], NWU earth). `geometry` as in
+/// `process` (`functional` needs the session's `imu_csv` bytes, whose accelerations it fits;
+/// default `OFFLINE_DEFAULT_GEOMETRY` when they are given, else `poses`); `offline` may switch
+/// `girdle` off.
 #[pyfunction]
-#[pyo3(signature = (session_toml, tracks, rate_hz=100.0, max_pose_misfit_deg=None))]
+#[pyo3(signature = (session_toml, tracks, rate_hz=100.0, max_pose_misfit_deg=None, imu_csv=None, geometry=None, offline=None))]
+#[allow(clippy::too_many_arguments)]
 fn arms_from_orientations<'py>(
     py: Python<'py>,
     session_toml: &str,
     tracks: &Bound<'py, PyDict>,
     rate_hz: f64,
     max_pose_misfit_deg: Option<f64>,
+    imu_csv: Option<&[u8]>,
+    geometry: Option<&str>,
+    offline: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if !(rate_hz > 0.0 && rate_hz <= 1000.0) {
         return Err(PyValueError::new_err(format!("rate_hz must be in (0, 1000], got {rate_hz}")));
@@ -55,23 +61,27 @@ fn arms_from_orientations<'py>(
             diagnostics: Diagnostics::default(),
         });
     }
-    let mut cal_params = CalibrationParams::default();
+    let mut p = ProcessParams::default();
+    p.solver.rate_hz = rate_hz;
     if let Some(m) = max_pose_misfit_deg {
-        cal_params.max_pose_misfit_deg = m;
+        p.calibration.max_pose_misfit_deg = m;
     }
-    let windows = pose_windows(&meta, &sensors, &Pose::ALL).map_err(value_error)?;
-    let calibration = Calibration::from_poses(&windows, &cal_params).map_err(|e| PyValueError::new_err(format!("calibration refused: {e}")))?;
-    let params = BodySolverParams { rate_hz, ..BodySolverParams::default() };
-    let solver = BodySolver::new(Side::BOTH.iter().map(|s| meta.subject.arm(*s)).collect(), calibration, params);
-    let tracks: Vec<SensorTrack> =
-        sensors.iter().map(|s| SensorTrack { segment: s.segment, t_us: &s.t_us, q_earth_sensor: &s.q_earth_sensor, saturated: &s.saturated }).collect();
-    let start = sensors.iter().filter_map(|s| s.t_us.first()).min().copied().unwrap_or(0);
-    let end = sensors.iter().filter_map(|s| s.t_us.last()).max().copied().unwrap_or(0);
-    let period = (1e6 / rate_hz).round() as i64;
-    let rows = py.detach(|| solver.solve(&tracks, start.div_euclid(period) * period + period, end));
+    geometry_params(&mut p, geometry, offline)?;
+    if imu_csv.is_none() && geometry.is_none() {
+        p.geometry = GeometryMethod::Poses;
+    }
+    let imu = match imu_csv {
+        Some(bytes) => parse_imu_csv(bytes, &meta).map_err(value_error)?,
+        None if p.geometry == GeometryMethod::Functional => {
+            return Err(PyValueError::new_err("the functional geometry needs imu_csv (the accelerations it fits)"))
+        }
+        None => Vec::new(),
+    };
+    let out = py.detach(|| calibrate_and_solve(&meta, &imu, sensors, &p, CalibrationSource::Poses)).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let d = PyDict::new(py);
-    d.set_item("arms_csv", write_arms_csv(&rows, &[], &[]))?;
-    d.set_item("calibration", calibration_dict(py, &solver.calibration)?)?;
+    d.set_item("arms_csv", write_arms_csv(&out.rows, &[], &[]))?;
+    d.set_item("calibration", calibration_dict(py, &out.calibration)?)?;
+    d.set_item("arm_vectors", arm_vectors_dict(py, &out.arm_vectors)?)?;
     Ok(d)
 }
 

@@ -39,6 +39,11 @@ def register(subparsers) -> None:
     sweep.add_argument("--task-s", type=float, metavar="S", help="sessions with a task this long (default: each scenario's)")
     sweep.add_argument("--max-pose-misfit-deg", type=float, metavar="DEG",
                        help="the calibration's refusal limit for every method (default: hapsuit process's)")
+    sweep.add_argument("--geometry", choices=arms.GEOMETRIES, metavar="NAME",
+                       help="how every method finds the arms' segment vectors: functional or poses "
+                            f"(default: hapsuit process's, {arms.DEFAULT_GEOMETRY})")
+    sweep.add_argument("--off", action="append", default=[], choices=("mag_whole_session", "smooth", "girdle"),
+                       help="switch an offline step off for every method (repeatable), for ablations")
     sweep.add_argument("--scenario", action="append", choices=arms.SCENARIOS,
                        help="only this scenario (repeatable; default: all five variants)")
     sweep.add_argument("--without", action="append", default=[], metavar="FEATURE",
@@ -127,7 +132,7 @@ def run_sweep(args: argparse.Namespace, console) -> int:
     t1 = time.monotonic()
     with console.status(f"processing {len(todo)} sessions × {len(methods)} methods"):
         scores = arms_sweep.run(list(zip(folders, todo)), methods, Path(args.sweep) / "_processed", max(1, args.jobs),
-                                args.max_pose_misfit_deg)
+                                args.max_pose_misfit_deg, args.geometry, {k: False for k in args.off} or None)
     t2 = time.monotonic()
     table = Table(title=f"MuJoCo subjects {args.subjects} ({len(subjects)}): median / p95 / worst (subject), "
                         "each session's worse arm, over the task")

@@ -20,6 +20,10 @@ def register(subparsers) -> None:
                    help=f"orientation method (default {arms.DEFAULT_METHOD}, the more accurate offline)")
     p.add_argument("--set", dest="settings", metavar="NAME=VALUE", action="append", type=parse_setting,
                    default=[], help="an orientation method parameter (repeatable), e.g. --set beta_rad_s=0.02")
+    p.add_argument("--geometry", choices=arms.GEOMETRIES, default=arms.DEFAULT_GEOMETRY,
+                   help=f"how the arms' segment vectors are found (default {arms.DEFAULT_GEOMETRY}): functional = "
+                        "the joint centres learnt from the warm-up's accelerations and the shoulder girdle's rhythm; "
+                        "poses = the paper's, the stated lengths on the three-pose mountings")
     p.add_argument("--rate-hz", type=float, default=100.0, help="output rate [Hz]")
     p.add_argument("--calibration", type=Path, metavar="FILE",
                    help="a saved calibration.json to use instead of this session's poses")
@@ -40,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         with console.status(f"processing {args.session}"):
             r = arms.process(args.session, args.out, args.method, dict(args.settings), args.rate_hz,
-                             args.calibration, args.recalibrate_n)
+                             args.calibration, args.recalibrate_n, geometry=args.geometry)
     except (ValueError, FileNotFoundError) as e:
         console.print(f"[red]hapsuit process: {e}[/red]")
         return 1

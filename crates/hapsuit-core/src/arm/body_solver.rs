@@ -10,8 +10,8 @@ use nalgebra::UnitQuaternion;
 use super::calibration::Calibration;
 use super::joint_angles::joint_angles;
 use super::model::ArmModel;
-use super::segment::{Link, Segment};
-use super::wrist::wrist_torso_m;
+use super::segment::{Link, Segment, Side};
+use super::wrist::ArmGeometry;
 use crate::session::arms_csv::ArmRow;
 
 /// A bridged gap: a sensor's two samples around the instant are further apart than
@@ -115,25 +115,42 @@ pub fn slerp_shortest(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>, frac: f6
 
 /// One arm at one instant from its four segments' earth orientations (torso, upper arm, forearm,
 /// hand, each already through the calibration): the wrist position and the joint angles in the
-/// torso frame. The batch solver and the live pipeline's online solver both use it.
+/// torso frame, in SPEC's model. The batch solver and the live pipeline's online solver both use it.
 pub fn arm_row(arm: &ArmModel, t_us: i64, q_earth_segment: &[UnitQuaternion<f64>; 4], flags: u32) -> ArmRow {
+    arm_row_with(arm, &ArmGeometry::spec(arm), t_us, q_earth_segment, flags)
+}
+
+/// [`arm_row`] with the arm's geometry given (e.g. learnt by the functional calibration).
+pub fn arm_row_with(arm: &ArmModel, geometry: &ArmGeometry, t_us: i64, q_earth_segment: &[UnitQuaternion<f64>; 4], flags: u32) -> ArmRow {
     let q_e_torso_inv = q_earth_segment[0].inverse();
     let (q_ua, q_fa, q_ha) =
         (q_e_torso_inv * q_earth_segment[1], q_e_torso_inv * q_earth_segment[2], q_e_torso_inv * q_earth_segment[3]);
-    let w = wrist_torso_m(arm, &q_ua, &q_fa);
+    let w = geometry.wrist_torso_m(arm.side, &q_ua, &q_fa);
     ArmRow { t_us, side: arm.side, wrist_torso_m: [w.x, w.y, w.z], q_rad: joint_angles(&q_ua, &q_fa, &q_ha), flags }
 }
 
-/// The solver's constant parts: the subject's arms and the calibration.
+/// The solver's constant parts: the subject's arms, the calibration, and each arm's geometry
+/// where it is not SPEC's (`with_geometry`).
 pub struct BodySolver {
     pub arms: Vec<ArmModel>,
     pub calibration: Calibration,
     pub params: BodySolverParams,
+    pub geometry: Vec<(Side, ArmGeometry)>,
 }
 
 impl BodySolver {
     pub fn new(arms: Vec<ArmModel>, calibration: Calibration, params: BodySolverParams) -> Self {
-        BodySolver { arms, calibration, params }
+        BodySolver { arms, calibration, params, geometry: Vec::new() }
+    }
+
+    /// The solver with these arms' geometries in place of SPEC's.
+    pub fn with_geometry(mut self, geometry: Vec<(Side, ArmGeometry)>) -> Self {
+        self.geometry = geometry;
+        self
+    }
+
+    fn geometry_of(&self, arm: &ArmModel) -> ArmGeometry {
+        self.geometry.iter().find(|(s, _)| *s == arm.side).map(|(_, g)| *g).unwrap_or_else(|| ArmGeometry::spec(arm))
     }
 
     /// The sides that can be solved: an arm model, and a track and a mounting for the torso and
@@ -165,11 +182,12 @@ impl BodySolver {
         let period_us = (1e6 / self.params.rate_hz).round() as i64;
         let max_bridge_us = (self.params.max_bridge_s * 1e6) as i64;
         let hold_us = (self.params.saturation_hold_s * 1e6) as i64;
+        let geometry: Vec<ArmGeometry> = sides.iter().map(|(arm, _)| self.geometry_of(arm)).collect();
         let mut out = Vec::new();
         let mut t_us = start_us;
         while t_us <= end_us {
             let mut cache: Vec<Option<Option<(UnitQuaternion<f64>, u32)>>> = vec![None; prepared.len()];
-            for (arm, idx) in &sides {
+            for ((arm, idx), geometry) in sides.iter().zip(&geometry) {
                 let mut q_seg = [UnitQuaternion::identity(); 4];
                 let mut flags = 0;
                 let mut ok = true;
@@ -185,7 +203,7 @@ impl BodySolver {
                 if !ok {
                     continue;
                 }
-                out.push(arm_row(arm, t_us, &q_seg, flags));
+                out.push(arm_row_with(arm, geometry, t_us, &q_seg, flags));
             }
             t_us += period_us;
         }
@@ -197,7 +215,6 @@ impl BodySolver {
 mod tests {
     use super::*;
     use crate::arm::calibration::Calibration;
-    use crate::arm::segment::Side;
     use nalgebra::Vector3;
 
     fn arm(side: Side) -> ArmModel {

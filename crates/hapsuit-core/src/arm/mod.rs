@@ -8,15 +8,18 @@ pub mod body_solver;
 
 pub mod calibration;
 pub mod evaluation;
+pub mod functional;
+pub mod girdle;
 pub mod joint_angles;
+pub mod joint_centre;
 pub mod model;
 pub mod process;
 pub mod segment;
 pub mod wrist;
 
-pub use body_solver::{arm_row, slerp_shortest, BodySolver, BodySolverParams, SensorTrack, FLAG_GAP_BRIDGED, FLAG_SATURATED};
+pub use body_solver::{arm_row, arm_row_with, slerp_shortest, BodySolver, BodySolverParams, SensorTrack, FLAG_GAP_BRIDGED, FLAG_SATURATED};
 pub use calibration::{Calibration, CalibrationError, CalibrationParams, PoseWindows, SensorResidual};
 pub use joint_angles::joint_angles;
 pub use model::{ArmModel, Pose};
 pub use segment::{Segment, Side};
-pub use wrist::wrist_torso_m;
+pub use wrist::{wrist_torso_m, ArmGeometry};

@@ -8,6 +8,8 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use super::body_solver::{slerp_shortest, BodySolver, BodySolverParams, SensorTrack};
 use super::calibration::{window_mean, Calibration, CalibrationError, CalibrationParams, PoseWindows};
+use super::functional::{fit_arm_vectors, ArmVectors, FunctionalError, FunctionalParams, GeometryMethod};
+use super::girdle::GirdleRhythm;
 use super::model::Pose;
 use super::segment::{Segment, Side};
 use crate::magcal::{fit_sphere, SphereFit, SphereFitParams};
@@ -35,6 +37,11 @@ pub struct ProcessParams {
     pub smooth: bool,
     /// A gap between samples longer than this makes the integration lose track [s].
     pub smooth_gap_s: f64,
+    /// How the arms' segment vectors are found (`GeometryMethod::OFFLINE_DEFAULT` unless set).
+    pub geometry: GeometryMethod,
+    pub functional: FunctionalParams,
+    /// With the functional geometry: the shoulder centre follows the girdle's rhythm.
+    pub girdle: Option<GirdleRhythm>,
 }
 
 /// A method's settings for offline use, over its online defaults.
@@ -66,6 +73,9 @@ impl ProcessParams {
             sphere_fit: SphereFitParams::default(),
             smooth: true,
             smooth_gap_s: 0.05,
+            geometry: GeometryMethod::OFFLINE_DEFAULT,
+            functional: FunctionalParams::default(),
+            girdle: Some(GirdleRhythm::literature()),
         }
     }
 }
@@ -101,6 +111,8 @@ pub struct Processed {
     pub rows: Vec<ArmRow>,
     pub calibration: Calibration,
     pub sensors: Vec<SensorResult>,
+    /// The functional calibration's segment vectors (empty with `GeometryMethod::Poses`).
+    pub arm_vectors: Vec<ArmVectors>,
 }
 
 /// Why a session could not be processed.
@@ -108,6 +120,7 @@ pub struct Processed {
 pub enum ProcessError {
     Orientation(OrientationError),
     Calibration(CalibrationError),
+    Functional(FunctionalError),
     /// A phase the calibration needs is missing, or a sensor has no sample in it.
     Phase(String),
 }
@@ -117,6 +130,7 @@ impl std::fmt::Display for ProcessError {
         match self {
             ProcessError::Orientation(e) => write!(f, "orientation: {e}"),
             ProcessError::Calibration(e) => write!(f, "calibration refused: {e}"),
+            ProcessError::Functional(e) => e.fmt(f),
             ProcessError::Phase(m) => f.write_str(m),
         }
     }
@@ -126,7 +140,7 @@ impl std::error::Error for ProcessError {}
 
 /// The mean gyroscope reading over the still phase: the bias, as the protocol intends
 /// (SPEC.md step 1). Zero without a still phase or with fewer than 20 readings in it.
-fn still_bias(s: &ImuSeries, meta: &SessionMeta) -> Vector3<f64> {
+pub(crate) fn still_bias(s: &ImuSeries, meta: &SessionMeta) -> Vector3<f64> {
     let Some(p) = meta.phase("still") else { return Vector3::zeros() };
     let (mut sum, mut n) = (Vector3::zeros(), 0usize);
     for (t, g) in s.t_us.iter().zip(&s.gyr_rad_s) {
@@ -482,8 +496,7 @@ pub enum CalibrationSource {
     NPose(Calibration),
 }
 
-/// Processes a session: orientation of every sensor, the calibration, and the body solver from
-/// the first to the last sample.
+/// Processes a session: orientation of every sensor, then [`calibrate_and_solve`].
 pub fn process_session(
     meta: &SessionMeta,
     imu: &[ImuSeries],
@@ -496,6 +509,19 @@ pub fn process_session(
         .map(|(s, info)| estimate_sensor(s, info.segment, meta, params))
         .collect::<Result<_, _>>()
         .map_err(ProcessError::Orientation)?;
+    calibrate_and_solve(meta, imu, sensors, params, source)
+}
+
+/// From every sensor's orientation track (this module's estimate or another estimator's): the
+/// calibration, the arms' geometry (`params.geometry`), and the body solver from the first to
+/// the last sample.
+pub fn calibrate_and_solve(
+    meta: &SessionMeta,
+    imu: &[ImuSeries],
+    sensors: Vec<SensorResult>,
+    params: &ProcessParams,
+    source: CalibrationSource,
+) -> Result<Processed, ProcessError> {
     let calibration = match source {
         CalibrationSource::Poses => {
             Calibration::from_poses(&pose_windows(meta, &sensors, &Pose::ALL)?, &params.calibration).map_err(ProcessError::Calibration)?
@@ -511,14 +537,19 @@ pub fn process_session(
         .iter()
         .map(|s| SensorTrack { segment: s.segment, t_us: &s.t_us, q_earth_sensor: &s.q_earth_sensor, saturated: &s.saturated })
         .collect();
+    let arm_vectors = match params.geometry {
+        GeometryMethod::Poses => Vec::new(),
+        GeometryMethod::Functional => fit_arm_vectors(meta, imu, &tracks, &params.functional).map_err(ProcessError::Functional)?,
+    };
+    let geometry = arm_vectors.iter().filter_map(|v| Some((v.side, v.geometry(&calibration, params.girdle)?))).collect();
     let arms = Side::BOTH.iter().map(|side| meta.subject.arm(*side)).collect();
-    let solver = BodySolver::new(arms, calibration, params.solver);
+    let solver = BodySolver::new(arms, calibration, params.solver).with_geometry(geometry);
     let start = sensors.iter().filter_map(|s| s.t_us.first()).min().copied().unwrap_or(0);
     let end = sensors.iter().filter_map(|s| s.t_us.last()).max().copied().unwrap_or(0);
     // Output instants on the grid of the session clock (multiples of the period).
     let period = (1e6 / params.solver.rate_hz).round() as i64;
     let rows = solver.solve(&tracks, start.div_euclid(period) * period + period, end);
-    Ok(Processed { rows, calibration: solver.calibration, sensors })
+    Ok(Processed { rows, calibration: solver.calibration, sensors, arm_vectors })
 }
 
 #[cfg(test)]

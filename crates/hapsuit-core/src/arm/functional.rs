@@ -1,0 +1,216 @@
+//! The functional calibration of the arm's geometry: each segment's vector between its joint
+//! centres, learnt from the warm-up's motion (every arm joint moves), instead of SPEC's straight
+//! segments of the subject's stated lengths on the three-pose mountings.
+//!
+//! Per arm, the chain torso – upper arm – forearm – hand is fitted at once (`joint_centre`, Seel et
+//! al. 2014's joint positions from accelerations, with the estimated orientations): the shoulder,
+//! elbow and wrist centres in the sensors' frames. The upper arm's vector is then elbow − shoulder
+//! in its sensor's frame, the forearm's wrist − elbow in its sensor's, which holds what SPEC's model
+//! lacks: the carrying angle, the pronation axis off the wrist centre, the straps' offsets, and the
+//! poses' errors (the vectors do not depend on the mountings, so a pose held a few degrees off no
+//! longer moves the wrist). The mountings still give the segment frames for the joint angles and
+//! the torso frame's heading and tilt.
+
+use nalgebra::{UnitQuaternion, Vector3};
+use std::fmt;
+
+use super::body_solver::{slerp_shortest, SensorTrack};
+use super::calibration::Calibration;
+use super::joint_centre::{fit_chain, ChainFit, JointCentreParams, SensorOnGrid};
+use super::segment::{Link, Segment, Side};
+use super::wrist::ArmGeometry;
+use super::girdle::GirdleRhythm;
+use crate::session::imu_csv::ImuSeries;
+use crate::session::meta::SessionMeta;
+
+/// How the arms' segment vectors are found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GeometryMethod {
+    /// The paper's: SPEC's straight segments of the stated lengths on the three-pose mountings,
+    /// the shoulder centre fixed in the torso.
+    Poses,
+    /// Ours: the segment vectors from the warm-up's motion (`fit_arm_vectors`) and the girdle's
+    /// rhythm.
+    Functional,
+}
+
+impl GeometryMethod {
+    pub const ALL: [GeometryMethod; 2] = [GeometryMethod::Poses, GeometryMethod::Functional];
+    /// `hapsuit process`'s default. The functional geometry is better on the MuJoCo subjects but
+    /// worse on `hapsuit simulate`'s sessions (docs/offline-processing.md), so not yet the default.
+    pub const OFFLINE_DEFAULT: GeometryMethod = GeometryMethod::Poses;
+
+    pub fn name(self) -> &'static str {
+        match self {
+            GeometryMethod::Poses => "poses",
+            GeometryMethod::Functional => "functional",
+        }
+    }
+}
+
+impl std::str::FromStr for GeometryMethod {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        GeometryMethod::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| format!("unknown arm geometry '{s}' (expected poses or functional)"))
+    }
+}
+
+/// The functional calibration's settings.
+#[derive(Clone, Copy, Debug)]
+pub struct FunctionalParams {
+    pub joint_centre: JointCentreParams,
+    /// The uniform grid the sensors are resampled onto [Hz].
+    pub rate_hz: f64,
+    /// A sample interval longer than this many grid periods is a gap: no equation across it.
+    pub max_gap_periods: f64,
+}
+
+impl Default for FunctionalParams {
+    fn default() -> Self {
+        FunctionalParams { joint_centre: JointCentreParams::default(), rate_hz: 100.0, max_gap_periods: 2.5 }
+    }
+}
+
+/// One arm's segment vectors in its sensors' frames, and the fit they came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmVectors {
+    pub side: Side,
+    /// Shoulder centre to elbow centre, upper-arm sensor's frame [m].
+    pub upperarm_sensor_m: Vector3<f64>,
+    /// Elbow centre to wrist centre, forearm sensor's frame [m].
+    pub forearm_sensor_m: Vector3<f64>,
+    pub fit: ChainFit,
+}
+
+impl ArmVectors {
+    /// The arm's geometry in its segment frames, through the calibration's mountings
+    /// (v_segment = q_segment_sensor ⊗ v_sensor), with the given girdle.
+    pub fn geometry(&self, calibration: &Calibration, girdle: Option<GirdleRhythm>) -> Option<ArmGeometry> {
+        let x_ua = calibration.mounting(Segment::Arm(self.side, Link::UpperArm))?;
+        let x_fa = calibration.mounting(Segment::Arm(self.side, Link::Forearm))?;
+        Some(ArmGeometry { upperarm_m: x_ua * self.upperarm_sensor_m, forearm_m: x_fa * self.forearm_sensor_m, girdle })
+    }
+}
+
+/// Why the functional calibration could not be done.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FunctionalError {
+    /// The session lists no warm-up phase.
+    NoWarmup,
+    /// No arm has sensors on all four of torso, upper arm, forearm and hand.
+    NoArm,
+    /// An arm's warm-up has no stretch of valid samples in every sensor.
+    NoMotion(Side),
+}
+
+impl fmt::Display for FunctionalError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FunctionalError::NoWarmup => f.write_str(
+                "session.toml: no warmup phase ([[phase]] name = \"warmup\"), which the functional calibration learns the arms from (or use the three-pose calibration)",
+            ),
+            FunctionalError::NoArm => f.write_str("functional calibration: no arm with sensors on the torso, upper arm, forearm and hand"),
+            FunctionalError::NoMotion(side) => {
+                write!(f, "functional calibration: the {} arm's warm-up has no stretch of samples without gaps or clipping in all four sensors", side.name())
+            }
+        }
+    }
+}
+
+impl std::error::Error for FunctionalError {}
+
+/// Where `t` falls in the sorted `times`: the index before it and the fraction to the next, if
+/// the two are at most `max_span` apart.
+fn bracket(times: &[i64], t: i64, max_span: i64) -> Option<(usize, f64)> {
+    let i = times.partition_point(|x| *x <= t).checked_sub(1)?;
+    if times[i] == t {
+        return Some((i, 0.0));
+    }
+    let next = *times.get(i + 1)?;
+    (next - times[i] <= max_span).then(|| (i, (t - times[i]) as f64 / (next - times[i]) as f64))
+}
+
+/// One sensor resampled onto the grid, and whether each grid sample is good.
+struct Resampled {
+    q: Vec<UnitQuaternion<f64>>,
+    gyr: Vec<Vector3<f64>>,
+    acc: Vec<Vector3<f64>>,
+    good: Vec<bool>,
+}
+
+fn resample(track: &SensorTrack, imu: &ImuSeries, meta: &SessionMeta, grid: &[i64], max_span_us: i64) -> Resampled {
+    let device = meta.sensors.iter().find(|s| s.name == imu.name).map(|s| s.device).unwrap_or_else(crate::session::device::DeviceSettings::paper);
+    let bias = super::process::still_bias(imu, meta);
+    let n = grid.len();
+    let mut r = Resampled { q: Vec::with_capacity(n), gyr: Vec::with_capacity(n), acc: Vec::with_capacity(n), good: Vec::with_capacity(n) };
+    let ok = |i: usize| {
+        let (g, a) = (imu.gyr_rad_s[i], imu.acc_m_s2[i]);
+        g[0].is_finite() && a[0].is_finite() && !device.gyro_saturated(&g) && !device.accel_saturated(&a)
+    };
+    for &t in grid {
+        let q = bracket(track.t_us, t, max_span_us).map(|(i, f)| {
+            if f == 0.0 { track.q_earth_sensor[i] } else { slerp_shortest(&track.q_earth_sensor[i], &track.q_earth_sensor[i + 1], f) }
+        });
+        let reading = bracket(&imu.t_us, t, max_span_us).filter(|(i, f)| ok(*i) && (*f == 0.0 || ok(i + 1))).map(|(i, f)| {
+            let j = if f == 0.0 { i } else { i + 1 };
+            let lerp = |v: &[[f64; 3]]| Vector3::from(v[i]) * (1.0 - f) + Vector3::from(v[j]) * f;
+            (lerp(&imu.gyr_rad_s) - bias, lerp(&imu.acc_m_s2))
+        });
+        match (q, reading) {
+            (Some(q), Some((g, a))) => {
+                r.q.push(q);
+                r.gyr.push(g);
+                r.acc.push(a);
+                r.good.push(true);
+            }
+            _ => {
+                r.q.push(UnitQuaternion::identity());
+                r.gyr.push(Vector3::zeros());
+                r.acc.push(Vector3::zeros());
+                r.good.push(false);
+            }
+        }
+    }
+    r
+}
+
+/// Fits every arm that has all four sensors, from the warm-up phase. `tracks` are the sensors'
+/// orientations (any estimator's), `imu` their readings (matched by the names in `meta`).
+pub fn fit_arm_vectors(
+    meta: &SessionMeta,
+    imu: &[ImuSeries],
+    tracks: &[SensorTrack],
+    params: &FunctionalParams,
+) -> Result<Vec<ArmVectors>, FunctionalError> {
+    let warmup = meta.phase("warmup").ok_or(FunctionalError::NoWarmup)?;
+    let period_us = (1e6 / params.rate_hz).round() as i64;
+    let grid: Vec<i64> = (warmup.start_us..=warmup.end_us).step_by(period_us as usize).collect();
+    let max_span_us = (params.max_gap_periods * period_us as f64) as i64;
+    let find = |segment: Segment| -> Option<(&SensorTrack, &ImuSeries)> {
+        let track = tracks.iter().find(|t| t.segment == segment)?;
+        let name = &meta.sensor_on(segment)?.name;
+        Some((track, imu.iter().find(|s| &s.name == name)?))
+    };
+    let mut out = Vec::new();
+    for side in Side::BOTH {
+        let chain = [Segment::Torso, Segment::Arm(side, Link::UpperArm), Segment::Arm(side, Link::Forearm), Segment::Arm(side, Link::Hand)];
+        let Some(found) = chain.iter().map(|s| find(*s)).collect::<Option<Vec<_>>>() else { continue };
+        let sampled: Vec<Resampled> = found.iter().map(|(t, s)| resample(t, s, meta, &grid, max_span_us)).collect();
+        let valid: Vec<bool> = (0..grid.len()).map(|k| sampled.iter().all(|r| r.good[k])).collect();
+        let sensors: Vec<SensorOnGrid> =
+            sampled.iter().map(|r| SensorOnGrid { q_earth_sensor: &r.q, gyr_rad_s: &r.gyr, acc_m_s2: &r.acc }).collect();
+        let fit = fit_chain(&sensors, &valid, 1.0 / params.rate_hz, &params.joint_centre).ok_or(FunctionalError::NoMotion(side))?;
+        // Joint 0 the shoulder (torso – upper arm), 1 the elbow, 2 the wrist.
+        out.push(ArmVectors {
+            side,
+            upperarm_sensor_m: fit.proximal_m[1] - fit.distal_m[0],
+            forearm_sensor_m: fit.proximal_m[2] - fit.distal_m[1],
+            fit,
+        });
+    }
+    if out.is_empty() {
+        return Err(FunctionalError::NoArm);
+    }
+    Ok(out)
+}
