@@ -68,10 +68,10 @@ def score_one(args) -> Score:
                          offline=offline)
         elif method == "vqf":
             arms_reference.process(session, out, max_pose_misfit_deg=max_pose_misfit_deg, geometry=geometry,
-                                   offline={k: v for k, v in (offline or {}).items() if k == "girdle"})
+                                   offline={k: v for k, v in (offline or {}).items() if k in ("girdle", "girdle_fit")})
         else:
             ideal_process(session, out, max_pose_misfit_deg, geometry,
-                          {k: v for k, v in (offline or {}).items() if k == "girdle"})
+                          {k: v for k, v in (offline or {}).items() if k in ("girdle", "girdle_fit")})
         results = arms.evaluate(session, out)
     except Exception as e:  # noqa: BLE001 - any method's failure is a row of the table, not a crash
         s.error = (str(e).splitlines() or [type(e).__name__])[0]

@@ -215,3 +215,33 @@ def test_without_what_specs_model_lacks_the_ideal_orientations_give_the_truth(se
     s = arms_sweep.run([(folder, spec)], ("ideal",), root / "_processed", jobs=1)[0]
     assert not s.error, s.error
     assert s.wrist_rms_m < 0.01 and np.degrees(s.joint_rmse_rad) < 1.5, (s.wrist_rms_m, np.degrees(s.joint_rmse_rad))
+
+
+def test_the_functional_geometry_lowers_the_floor_of_the_ideal_orientations(sessions):
+    """With the boards' true orientations, the segment vectors learnt from the warm-up (and the
+    girdle's rhythm) put the wrist within a few centimetres of the truth where SPEC's straight
+    segments on the three-pose mountings leave 6-10 cm (docs/mujoco-subjects.md), and the
+    upper arm's fitted length is the body's within 3 cm."""
+    import tomllib
+
+    from hapsuit import arms_sweep
+
+    root, made = sessions
+    spec, folder = made["reach-paper-s00-task8s"]
+    score = {g: arms_sweep.run([(folder, spec)], ("ideal",), root / f"_processed_{g}", jobs=1, geometry=g)[0]
+             for g in ("poses", "functional")}
+    assert not score["poses"].error and not score["functional"].error
+    assert score["functional"].wrist_rms_m < 0.03, score["functional"].wrist_rms_m
+    assert score["functional"].wrist_rms_m < 0.5 * score["poses"].wrist_rms_m, (score["functional"], score["poses"])
+    tracks = {}
+    for line in (folder / "truth_sensors.csv").read_text().splitlines()[1:]:
+        p = line.split(",")
+        tracks.setdefault(p[1], []).append([float(x) for x in (p[0], *p[2:])])
+    arrays = {n: (np.array(r)[:, 0].astype(np.int64), np.ascontiguousarray(np.array(r)[:, 1:5])) for n, r in tracks.items()}
+    r = _core.arms_from_orientations((folder / "session.toml").read_text(), arrays, 100.0, None,
+                                     (folder / "imu.csv").read_bytes(), "functional")
+    length = tomllib.loads((folder / "session.toml").read_text())["subject"]["upperarm_length_m"]
+    for side in ("left", "right"):
+        v = r["arm_vectors"][side]
+        assert abs(np.linalg.norm(v["upperarm_sensor_m"]) - length) < 0.03, (side, v)
+        assert len(v["girdle_gains"]) == 3

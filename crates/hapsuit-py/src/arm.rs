@@ -4,7 +4,7 @@
 
 use hapsuit_core::arm::calibration::{Calibration, SensorResidual};
 use hapsuit_core::arm::evaluation::compare;
-use hapsuit_core::arm::functional::{ArmVectors, GeometryMethod};
+use hapsuit_core::arm::functional::{ArmVectors, GeometryMethod, GirdleModel};
 use hapsuit_core::arm::girdle::GirdleRhythm;
 use hapsuit_core::arm::process::{process_session, CalibrationSource, ProcessParams};
 use hapsuit_core::arm::{joint_angles, Segment, Side};
@@ -122,8 +122,10 @@ fn set_offline_steps(p: &mut ProcessParams, offline: Option<&Bound<'_, PyDict>>)
         match name.as_str() {
             "mag_whole_session" => p.mag_whole_session = on,
             "smooth" => p.smooth = on,
-            "girdle" => p.girdle = on.then(GirdleRhythm::literature),
-            _ => return Err(PyValueError::new_err(format!("unknown offline step '{name}'; known: mag_whole_session, smooth, girdle"))),
+            "girdle" if !on => p.functional.girdle = GirdleModel::Fixed,
+            "girdle_fit" if !on => p.functional.girdle = GirdleModel::Rhythm(GirdleRhythm::literature()),
+            "girdle" | "girdle_fit" => {}
+            _ => return Err(PyValueError::new_err(format!("unknown offline step '{name}'; known: mag_whole_session, smooth, girdle, girdle_fit"))),
         }
     }
     Ok(())
@@ -148,6 +150,9 @@ pub(crate) fn arm_vectors_dict<'py>(py: Python<'py>, vectors: &[ArmVectors]) -> 
         e.set_item("forearm_sensor_m", <[f64; 3]>::from(v.forearm_sensor_m).to_vec())?;
         e.set_item("residual_rms_m_s2", v.fit.residual_rms_m_s2)?;
         e.set_item("windows", v.fit.windows)?;
+        if let Some(g) = &v.girdle {
+            e.set_item("girdle_gains", vec![g.elevation_per_rad, g.protraction_per_rad, g.retraction_per_rad])?;
+        }
         d.set_item(v.side.name(), e)?;
     }
     Ok(d)

@@ -16,7 +16,7 @@ use std::fmt;
 
 use super::body_solver::{slerp_shortest, SensorTrack};
 use super::calibration::Calibration;
-use super::joint_centre::{fit_chain, ChainFit, JointCentreParams, SensorOnGrid};
+use super::joint_centre::{fit_chain, ChainFit, JointCentreParams, MovingCentre, SensorOnGrid, MOVING_TERMS};
 use super::segment::{Link, Segment, Side};
 use super::wrist::ArmGeometry;
 use super::girdle::GirdleRhythm;
@@ -56,6 +56,18 @@ impl std::str::FromStr for GeometryMethod {
     }
 }
 
+/// How the shoulder centre moves in the functional geometry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GirdleModel {
+    /// Fixed in the torso (SPEC.md).
+    Fixed,
+    /// The given rhythm (`GirdleRhythm::literature`).
+    Rhythm(GirdleRhythm),
+    /// The rhythm's clavicle with its three gains fitted to the subject's warm-up, with the
+    /// shoulder centre moving by them in the fit of the joint centres.
+    Fitted(GirdleRhythm),
+}
+
 /// The functional calibration's settings.
 #[derive(Clone, Copy, Debug)]
 pub struct FunctionalParams {
@@ -64,11 +76,17 @@ pub struct FunctionalParams {
     pub rate_hz: f64,
     /// A sample interval longer than this many grid periods is a gap: no equation across it.
     pub max_gap_periods: f64,
+    pub girdle: GirdleModel,
 }
 
 impl Default for FunctionalParams {
     fn default() -> Self {
-        FunctionalParams { joint_centre: JointCentreParams::default(), rate_hz: 100.0, max_gap_periods: 2.5 }
+        FunctionalParams {
+            joint_centre: JointCentreParams::default(),
+            rate_hz: 100.0,
+            max_gap_periods: 2.5,
+            girdle: GirdleModel::Fitted(GirdleRhythm::literature()),
+        }
     }
 }
 
@@ -80,16 +98,18 @@ pub struct ArmVectors {
     pub upperarm_sensor_m: Vector3<f64>,
     /// Elbow centre to wrist centre, forearm sensor's frame [m].
     pub forearm_sensor_m: Vector3<f64>,
+    /// The shoulder centre's rhythm (fitted, or as given), `None` when fixed.
+    pub girdle: Option<GirdleRhythm>,
     pub fit: ChainFit,
 }
 
 impl ArmVectors {
     /// The arm's geometry in its segment frames, through the calibration's mountings
-    /// (v_segment = q_segment_sensor ⊗ v_sensor), with the given girdle.
-    pub fn geometry(&self, calibration: &Calibration, girdle: Option<GirdleRhythm>) -> Option<ArmGeometry> {
+    /// (v_segment = q_segment_sensor ⊗ v_sensor).
+    pub fn geometry(&self, calibration: &Calibration) -> Option<ArmGeometry> {
         let x_ua = calibration.mounting(Segment::Arm(self.side, Link::UpperArm))?;
         let x_fa = calibration.mounting(Segment::Arm(self.side, Link::Forearm))?;
-        Some(ArmGeometry { upperarm_m: x_ua * self.upperarm_sensor_m, forearm_m: x_fa * self.forearm_sensor_m, girdle })
+        Some(ArmGeometry { upperarm_m: x_ua * self.upperarm_sensor_m, forearm_m: x_fa * self.forearm_sensor_m, girdle: self.girdle })
     }
 }
 
@@ -175,12 +195,26 @@ fn resample(track: &SensorTrack, imu: &ImuSeries, meta: &SessionMeta, grid: &[i6
     r
 }
 
+/// The girdle's displacements βᵢ(t) of the shoulder centre in the torso sensor's frame, for the
+/// humerus along `upperarm_sensor_m` (torso sensor 0, upper-arm sensor 1 of `sampled`).
+fn girdle_basis(rhythm: &GirdleRhythm, side: Side, sampled: &[Resampled], upperarm_sensor_m: &Vector3<f64>, x_torso: &UnitQuaternion<f64>) -> Vec<[Vector3<f64>; MOVING_TERMS]> {
+    let dir = upperarm_sensor_m.normalize();
+    (0..sampled[0].q.len())
+        .map(|k| {
+            let u_torso = x_torso * (sampled[0].q[k].inverse() * sampled[1].q[k] * dir);
+            rhythm.shift_parts_torso_m(side, &u_torso).map(|p| x_torso.inverse() * p)
+        })
+        .collect()
+}
+
 /// Fits every arm that has all four sensors, from the warm-up phase. `tracks` are the sensors'
-/// orientations (any estimator's), `imu` their readings (matched by the names in `meta`).
+/// orientations (any estimator's), `imu` their readings (matched by the names in `meta`); the
+/// calibration's torso mounting gives the torso frame in which the girdle moves.
 pub fn fit_arm_vectors(
     meta: &SessionMeta,
     imu: &[ImuSeries],
     tracks: &[SensorTrack],
+    calibration: &Calibration,
     params: &FunctionalParams,
 ) -> Result<Vec<ArmVectors>, FunctionalError> {
     let warmup = meta.phase("warmup").ok_or(FunctionalError::NoWarmup)?;
@@ -200,14 +234,24 @@ pub fn fit_arm_vectors(
         let valid: Vec<bool> = (0..grid.len()).map(|k| sampled.iter().all(|r| r.good[k])).collect();
         let sensors: Vec<SensorOnGrid> =
             sampled.iter().map(|r| SensorOnGrid { q_earth_sensor: &r.q, gyr_rad_s: &r.gyr, acc_m_s2: &r.acc }).collect();
-        let fit = fit_chain(&sensors, &valid, 1.0 / params.rate_hz, &params.joint_centre).ok_or(FunctionalError::NoMotion(side))?;
+        let dt_s = 1.0 / params.rate_hz;
+        let mut fit = fit_chain(&sensors, None, &valid, dt_s, &params.joint_centre).ok_or(FunctionalError::NoMotion(side))?;
         // Joint 0 the shoulder (torso – upper arm), 1 the elbow, 2 the wrist.
-        out.push(ArmVectors {
-            side,
-            upperarm_sensor_m: fit.proximal_m[1] - fit.distal_m[0],
-            forearm_sensor_m: fit.proximal_m[2] - fit.distal_m[1],
-            fit,
-        });
+        let upperarm = |f: &ChainFit| f.proximal_m[1] - f.distal_m[0];
+        let girdle = match params.girdle {
+            GirdleModel::Fixed => None,
+            GirdleModel::Rhythm(r) => Some(r),
+            GirdleModel::Fitted(r) => {
+                // The humerus' direction from the fit with a fixed shoulder centre, then the fit
+                // again with the centre moving by the rhythm's parts.
+                let x_torso = calibration.mounting(Segment::Torso).copied().unwrap_or_else(UnitQuaternion::identity);
+                let basis = girdle_basis(&r, side, &sampled, &upperarm(&fit), &x_torso);
+                let moving = MovingCentre { joint: 0, basis_m: &basis };
+                fit = fit_chain(&sensors, Some(moving), &valid, dt_s, &params.joint_centre).ok_or(FunctionalError::NoMotion(side))?;
+                Some(r.with_gains([fit.moving[0], fit.moving[1], fit.moving[2]]))
+            }
+        };
+        out.push(ArmVectors { side, upperarm_sensor_m: upperarm(&fit), forearm_sensor_m: fit.proximal_m[2] - fit.distal_m[1], girdle, fit });
     }
     if out.is_empty() {
         return Err(FunctionalError::NoArm);

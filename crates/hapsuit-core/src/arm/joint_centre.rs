@@ -9,10 +9,7 @@
 //! them; here each sensor's orientation q_earth_sensor is known (the estimator's), so the two are
 //! compared as vectors in the earth frame, where gravity cancels:
 //!   R_p (f_p − b_p + Γ_p(r_p)) = R_d (f_d − b_d + Γ_d(r_d)),
-//! linear in the centres and in each sensor's accelerometer bias b. A constant vector per joint in
-//! the earth frame takes up the part of the two estimated orientations' relative tilt error that
-//! is steady (a tilt δ turns gravity's 9.8 m/s² by 0.17 m/s² per degree, more than the
-//! centripetal terms' errors). A chain of segments (torso,
+//! linear in the centres and in each sensor's accelerometer bias b. A chain of segments (torso,
 //! upper arm, forearm, hand) is fitted at once, as the middle segments take part in two joints and
 //! share their bias. The equations hold at every instant, so any linear filter of them holds too:
 //! a moving average over `window_s` takes out the soft tissue's wobble and the noise of ω̇ (a
@@ -29,6 +26,19 @@ pub struct SensorOnGrid<'a> {
     /// Specific force [m/s²], sensor frame.
     pub acc_m_s2: &'a [Vector3<f64>],
 }
+
+/// A joint whose centre moves in its proximal sensor's frame, by unknown multiples of known
+/// displacements: r_p(t) = r_p + Σᵢ αᵢ βᵢ(t) (the shoulder centre carried by the girdle). Its
+/// acceleration then gains Σᵢ αᵢ (Γ βᵢ + 2ω×β̇ᵢ + β̈ᵢ), still linear in the unknowns.
+#[derive(Clone, Copy, Debug)]
+pub struct MovingCentre<'a> {
+    pub joint: usize,
+    /// βᵢ(t) on the grid, proximal sensor's frame [m per unit of αᵢ].
+    pub basis_m: &'a [[Vector3<f64>; MOVING_TERMS]],
+}
+
+/// The number of displacements a moving centre is fitted with.
+pub const MOVING_TERMS: usize = 3;
 
 /// The fit's settings.
 #[derive(Clone, Copy, Debug)]
@@ -55,6 +65,8 @@ pub struct ChainFit {
     pub proximal_m: Vec<Vector3<f64>>,
     pub distal_m: Vec<Vector3<f64>>,
     pub acc_bias_m_s2: Vec<Vector3<f64>>,
+    /// The moving centre's αᵢ (empty without one).
+    pub moving: Vec<f64>,
     pub residual_rms_m_s2: f64,
     /// Averaged equations used (three rows each per joint).
     pub windows: usize,
@@ -68,15 +80,25 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 /// Fits the chain's joint centres from samples `dt_s` apart; `valid[k]` is false where any sensor's
 /// sample is missing or clipped. `None` with fewer than two sensors, unequal lengths, or no
 /// window of valid samples.
-pub fn fit_chain(sensors: &[SensorOnGrid], valid: &[bool], dt_s: f64, params: &JointCentreParams) -> Option<ChainFit> {
+pub fn fit_chain(
+    sensors: &[SensorOnGrid],
+    moving: Option<MovingCentre>,
+    valid: &[bool],
+    dt_s: f64,
+    params: &JointCentreParams,
+) -> Option<ChainFit> {
     let n = valid.len();
     let joints = sensors.len().checked_sub(1).filter(|j| *j > 0)?;
     if sensors.iter().any(|s| s.q_earth_sensor.len() != n || s.gyr_rad_s.len() != n || s.acc_m_s2.len() != n) {
         return None;
     }
-    let unknowns = 6 * joints + 3 * sensors.len() + 3 * joints;
+    if moving.is_some_and(|m| m.joint >= joints || m.basis_m.len() != n) {
+        return None;
+    }
+    let moving_terms = if moving.is_some() { MOVING_TERMS } else { 0 };
+    let unknowns = 6 * joints + 3 * sensors.len() + moving_terms;
     let bias_col = |s: usize| 6 * joints + 3 * s;
-    let tilt_col = |j: usize| 6 * joints + 3 * sensors.len() + 3 * j;
+    let moving_col = 6 * joints + 3 * sensors.len();
     let rows = 3 * joints;
     // Per sample k (1..n−1), the rows [A | y] of every joint; then their moving average.
     let mut a = vec![DMatrix::<f64>::zeros(rows, unknowns + 1); n];
@@ -97,7 +119,19 @@ pub fn fit_chain(sensors: &[SensorOnGrid], valid: &[bool], dt_s: f64, params: &J
                 let mut col = m.view_mut((3 * j, unknowns), (3, 1));
                 col += y;
             }
-            a[k].view_mut((3 * j, tilt_col(j)), (3, 3)).copy_from(&Matrix3::identity());
+        }
+        if let Some(m) = moving {
+            let s = &sensors[m.joint];
+            let r = s.q_earth_sensor[k].to_rotation_matrix().into_inner();
+            let w = s.gyr_rad_s[k];
+            let w_dot = (s.gyr_rad_s[k + 1] - s.gyr_rad_s[k - 1]) / (2.0 * dt_s);
+            let gamma = skew(&w) * skew(&w) + skew(&w_dot);
+            for i in 0..MOVING_TERMS {
+                let (b0, b1, b2) = (m.basis_m[k - 1][i], m.basis_m[k][i], m.basis_m[k + 1][i]);
+                let (b_dot, b_ddot) = ((b2 - b0) / (2.0 * dt_s), (b2 - 2.0 * b1 + b0) / (dt_s * dt_s));
+                let col = r * (gamma * b1 + 2.0 * w.cross(&b_dot) + b_ddot);
+                a[k].view_mut((3 * m.joint, moving_col + i), (3, 1)).copy_from(&col);
+            }
         }
     }
     let w = ((params.window_s / dt_s).round() as usize).max(1);
@@ -131,6 +165,7 @@ pub fn fit_chain(sensors: &[SensorOnGrid], valid: &[bool], dt_s: f64, params: &J
         proximal_m: (0..joints).map(|j| v(6 * j)).collect(),
         distal_m: (0..joints).map(|j| v(6 * j + 3)).collect(),
         acc_bias_m_s2: (0..sensors.len()).map(|s| v(bias_col(s))).collect(),
+        moving: (0..moving_terms).map(|i| x[moving_col + i]).collect(),
         residual_rms_m_s2: (sse / (windows * rows) as f64).sqrt(),
         windows,
     })
@@ -149,7 +184,12 @@ mod tests {
         acc: Vec<Vec<Vector3<f64>>>,
     }
 
-    fn chain(n: usize, dt: f64, centres: &[(Vector3<f64>, Vector3<f64>)], bias: &[Vector3<f64>]) -> Chain {
+    /// The displacements of joint 0's proximal centre in sensor 0's frame, and their weights.
+    fn basis(t: f64) -> [Vector3<f64>; MOVING_TERMS] {
+        [Vector3::new(0.02 * t.sin(), 0.0, 0.0), Vector3::new(0.0, 0.02 * (0.5 * t).cos(), 0.0), Vector3::new(0.0, 0.01, 0.02 * (1.3 * t).sin())]
+    }
+
+    fn chain(n: usize, dt: f64, centres: &[(Vector3<f64>, Vector3<f64>)], bias: &[Vector3<f64>], moving: [f64; MOVING_TERMS]) -> Chain {
         // Orientation of segment s at time t: a smooth rotation vector (sums of sinusoids).
         let rot = |s: usize, t: f64| {
             let f = s as f64 + 1.0;
@@ -164,7 +204,8 @@ mod tests {
         let pos = |s: usize, t: f64| {
             let mut p = Vector3::new(0.1 * (0.5 * t).sin(), 0.05 * (0.8 * t).cos(), 0.02 * t.sin());
             for (j, (rp, rd)) in centres.iter().enumerate().take(s) {
-                p += rot(j, t) * rp - rot(j + 1, t) * rd;
+                let shift: Vector3<f64> = if j == 0 { basis(t).iter().zip(moving).map(|(b, a)| b * a).sum() } else { Vector3::zeros() };
+                p += rot(j, t) * (rp + shift) - rot(j + 1, t) * rd;
             }
             p
         };
@@ -188,7 +229,7 @@ mod tests {
     fn fit(c: &Chain, dt: f64) -> ChainFit {
         let sensors: Vec<SensorOnGrid> =
             (0..3).map(|s| SensorOnGrid { q_earth_sensor: &c.q[s], gyr_rad_s: &c.gyr[s], acc_m_s2: &c.acc[s] }).collect();
-        fit_chain(&sensors, &vec![true; c.q[0].len()], dt, &JointCentreParams::default()).unwrap()
+        fit_chain(&sensors, None, &vec![true; c.q[0].len()], dt, &JointCentreParams::default()).unwrap()
     }
 
     #[test]
@@ -199,7 +240,7 @@ mod tests {
         ];
         let bias = [Vector3::new(0.05, -0.03, 0.02), Vector3::new(-0.04, 0.0, 0.06), Vector3::new(0.02, 0.05, -0.05)];
         let dt = 0.01;
-        let c = chain(2000, dt, &centres, &bias);
+        let c = chain(2000, dt, &centres, &bias, [0.0; MOVING_TERMS]);
         let f = fit(&c, dt);
         for (j, (rp, rd)) in centres.iter().enumerate() {
             assert!((f.proximal_m[j] - rp).norm() < 2e-3, "joint {j} proximal {} vs {rp}", f.proximal_m[j]);
@@ -212,10 +253,34 @@ mod tests {
     }
 
     #[test]
+    fn a_moving_centre_and_its_weights_are_recovered_and_ignoring_it_costs_accuracy() {
+        let centres = [
+            (Vector3::new(0.02, 0.18, 0.05), Vector3::new(-0.04, 0.01, 0.15)),
+            (Vector3::new(0.03, -0.02, -0.12), Vector3::new(0.01, 0.02, 0.14)),
+        ];
+        let alpha = [0.8, -0.5, 1.2];
+        let dt = 0.01;
+        let c = chain(2000, dt, &centres, &[Vector3::zeros(); 3], alpha);
+        let b: Vec<_> = (0..2000).map(|k| basis(k as f64 * dt)).collect();
+        let sensors: Vec<SensorOnGrid> =
+            (0..3).map(|s| SensorOnGrid { q_earth_sensor: &c.q[s], gyr_rad_s: &c.gyr[s], acc_m_s2: &c.acc[s] }).collect();
+        let valid = vec![true; 2000];
+        let params = JointCentreParams::default();
+        let f = fit_chain(&sensors, Some(MovingCentre { joint: 0, basis_m: &b }), &valid, dt, &params).unwrap();
+        for (a, fitted) in alpha.iter().zip(&f.moving) {
+            assert!((a - fitted).abs() < 0.05, "{alpha:?} {:?}", f.moving);
+        }
+        assert!((f.distal_m[0] - centres[0].1).norm() < 2e-3, "{}", f.distal_m[0]);
+        let fixed = fit_chain(&sensors, None, &valid, dt, &params).unwrap();
+        assert!((fixed.distal_m[0] - centres[0].1).norm() > 3.0 * (f.distal_m[0] - centres[0].1).norm());
+        assert!(fit_chain(&sensors, Some(MovingCentre { joint: 2, basis_m: &b }), &valid, dt, &params).is_none());
+    }
+
+    #[test]
     fn a_wrong_orientation_shows_in_the_residual_and_bad_input_gives_none() {
         let centres = [(Vector3::new(0.0, 0.2, 0.0), Vector3::new(0.0, 0.0, 0.2)); 2];
         let dt = 0.01;
-        let mut c = chain(1000, dt, &centres, &[Vector3::zeros(); 3]);
+        let mut c = chain(1000, dt, &centres, &[Vector3::zeros(); 3], [0.0; MOVING_TERMS]);
         let good = fit(&c, dt).residual_rms_m_s2;
         // Turn sensor 1's orientations by 20° about a changing axis: the equations no longer hold.
         for (k, q) in c.q[1].iter_mut().enumerate() {
@@ -223,7 +288,7 @@ mod tests {
         }
         assert!(fit(&c, dt).residual_rms_m_s2 > 20.0 * good.max(1e-3));
         let s = SensorOnGrid { q_earth_sensor: &c.q[0], gyr_rad_s: &c.gyr[0], acc_m_s2: &c.acc[0] };
-        assert!(fit_chain(&[s], &vec![true; 1000], dt, &JointCentreParams::default()).is_none());
-        assert!(fit_chain(&[s, s], &vec![false; 1000], dt, &JointCentreParams::default()).is_none());
+        assert!(fit_chain(&[s], None, &vec![true; 1000], dt, &JointCentreParams::default()).is_none());
+        assert!(fit_chain(&[s, s], None, &vec![false; 1000], dt, &JointCentreParams::default()).is_none());
     }
 }

@@ -9,7 +9,6 @@ use nalgebra::{UnitQuaternion, Vector3};
 use super::body_solver::{slerp_shortest, BodySolver, BodySolverParams, SensorTrack};
 use super::calibration::{window_mean, Calibration, CalibrationError, CalibrationParams, PoseWindows};
 use super::functional::{fit_arm_vectors, ArmVectors, FunctionalError, FunctionalParams, GeometryMethod};
-use super::girdle::GirdleRhythm;
 use super::model::Pose;
 use super::segment::{Segment, Side};
 use crate::magcal::{fit_sphere, SphereFit, SphereFitParams};
@@ -39,9 +38,8 @@ pub struct ProcessParams {
     pub smooth_gap_s: f64,
     /// How the arms' segment vectors are found (`GeometryMethod::OFFLINE_DEFAULT` unless set).
     pub geometry: GeometryMethod,
+    /// The functional geometry's settings (its girdle model among them).
     pub functional: FunctionalParams,
-    /// With the functional geometry: the shoulder centre follows the girdle's rhythm.
-    pub girdle: Option<GirdleRhythm>,
 }
 
 /// A method's settings for offline use, over its online defaults.
@@ -75,7 +73,6 @@ impl ProcessParams {
             smooth_gap_s: 0.05,
             geometry: GeometryMethod::OFFLINE_DEFAULT,
             functional: FunctionalParams::default(),
-            girdle: Some(GirdleRhythm::literature()),
         }
     }
 }
@@ -539,9 +536,9 @@ pub fn calibrate_and_solve(
         .collect();
     let arm_vectors = match params.geometry {
         GeometryMethod::Poses => Vec::new(),
-        GeometryMethod::Functional => fit_arm_vectors(meta, imu, &tracks, &params.functional).map_err(ProcessError::Functional)?,
+        GeometryMethod::Functional => fit_arm_vectors(meta, imu, &tracks, &calibration, &params.functional).map_err(ProcessError::Functional)?,
     };
-    let geometry = arm_vectors.iter().filter_map(|v| Some((v.side, v.geometry(&calibration, params.girdle)?))).collect();
+    let geometry = arm_vectors.iter().filter_map(|v| Some((v.side, v.geometry(&calibration)?))).collect();
     let arms = Side::BOTH.iter().map(|side| meta.subject.arm(*side)).collect();
     let solver = BodySolver::new(arms, calibration, params.solver).with_geometry(geometry);
     let start = sensors.iter().filter_map(|s| s.t_us.first()).min().copied().unwrap_or(0);
