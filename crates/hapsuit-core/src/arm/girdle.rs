@@ -7,6 +7,7 @@
 //! - protraction ≈ 0.08°/° times the forward share of the humerus' direction (Roby-Brami et al.
 //!   2003, forward reaching), retraction ≈ 0.04°/° times the sideways share (Ludewig et al. 2009);
 //! - the clavicle 0.16 m long (14–16 cm), running back, out and slightly up from the sternum.
+//!
 //! The shift is measured from the N-pose (arm hanging: no elevation, no shift), as the truth's
 //! shoulder point is the N-pose's.
 

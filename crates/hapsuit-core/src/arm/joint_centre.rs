@@ -77,6 +77,13 @@ fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
+/// Γ at sample k (0 < k < n − 1): r ↦ ω×(ω×r) + ω̇×r, ω̇ by a central difference.
+fn gamma(s: &SensorOnGrid, k: usize, dt_s: f64) -> Matrix3<f64> {
+    let w = s.gyr_rad_s[k];
+    let w_dot = (s.gyr_rad_s[k + 1] - s.gyr_rad_s[k - 1]) / (2.0 * dt_s);
+    skew(&w) * skew(&w) + skew(&w_dot)
+}
+
 /// Fits the chain's joint centres from samples `dt_s` apart; `valid[k]` is false where any sensor's
 /// sample is missing or clipped. `None` with fewer than two sensors, unequal lengths, or no
 /// window of valid samples.
@@ -106,9 +113,7 @@ pub fn fit_chain(
         for (j, pair) in sensors.windows(2).enumerate() {
             for (side, s) in pair.iter().enumerate() {
                 let r = s.q_earth_sensor[k].to_rotation_matrix().into_inner();
-                let w = s.gyr_rad_s[k];
-                let w_dot = (s.gyr_rad_s[k + 1] - s.gyr_rad_s[k - 1]) / (2.0 * dt_s);
-                let gamma = skew(&w) * skew(&w) + skew(&w_dot);
+                let gamma = gamma(s, k, dt_s);
                 // Proximal: R_p f_p − R_p b_p + R_p Γ_p r_p; distal with the opposite sign; the
                 // specific forces go to the right-hand side.
                 let sign = if side == 0 { 1.0 } else { -1.0 };
@@ -123,9 +128,7 @@ pub fn fit_chain(
         if let Some(m) = moving {
             let s = &sensors[m.joint];
             let r = s.q_earth_sensor[k].to_rotation_matrix().into_inner();
-            let w = s.gyr_rad_s[k];
-            let w_dot = (s.gyr_rad_s[k + 1] - s.gyr_rad_s[k - 1]) / (2.0 * dt_s);
-            let gamma = skew(&w) * skew(&w) + skew(&w_dot);
+            let (w, gamma) = (s.gyr_rad_s[k], gamma(s, k, dt_s));
             for i in 0..MOVING_TERMS {
                 let (b0, b1, b2) = (m.basis_m[k - 1][i], m.basis_m[k][i], m.basis_m[k + 1][i]);
                 let (b_dot, b_ddot) = ((b2 - b0) / (2.0 * dt_s), (b2 - 2.0 * b1 + b0) / (dt_s * dt_s));
