@@ -114,3 +114,34 @@ def test_malformed_input_names_file_line_and_field_and_writes_nothing(session, t
     (bad / "session.toml").write_text((session / "session.toml").read_text().replace('lua = "left_upperarm"', 'lua = "left_wing"'))
     with pytest.raises(ValueError, match=r"^session\.toml line \d+, field sensors\.lua: unknown segment \"left_wing\""):
         arms.process(bad, out)
+
+
+def test_the_functional_geometry_runs_from_the_cli_and_needs_a_warmup(session, tmp_path):
+    """``--geometry functional`` learns both arms' segment vectors (their lengths near the
+    subject's) and the girdle's gains, saved in calibration.json; a session without a warm-up
+    phase is refused with the phase named, and the geometry's name is checked."""
+    out = tmp_path / "f"
+    assert main(["process", str(session), "--out", str(out), "--geometry", "functional"]) == 0
+    report = json.loads((out / "calibration.json").read_text())
+    assert report["geometry"] == "functional"
+    import tomllib
+
+    subject = tomllib.loads((session / "session.toml").read_text())["subject"]
+    for side in ("left", "right"):
+        v = report["arm_vectors"][side]
+        assert abs(sum(x * x for x in v["upperarm_sensor_m"]) ** 0.5 - subject["upperarm_length_m"]) < 0.05, v
+        assert abs(sum(x * x for x in v["forearm_sensor_m"]) ** 0.5 - subject["forearm_length_m"]) < 0.05, v
+        assert len(v["girdle_gains"]) == 3
+    assert len(arms.evaluate(session, out)) == 2
+    bare = tmp_path / "bare"
+    bare.mkdir()
+    text = (session / "session.toml").read_text()
+    start = text.index('name = "warmup"')
+    block_start = text.rindex("[[phase]]", 0, start)
+    block_end = text.find("[[phase]]", start)
+    (bare / "session.toml").write_text(text[:block_start] + text[block_end:])
+    shutil.copy(session / "imu.csv", bare / "imu.csv")
+    with pytest.raises(ValueError, match="no warmup phase"):
+        arms.process(bare, tmp_path / "bare_out", geometry="functional")
+    with pytest.raises(ValueError, match="expected poses or functional"):
+        arms.process(session, tmp_path / "x", geometry="straight")
