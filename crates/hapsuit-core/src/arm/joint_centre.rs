@@ -109,7 +109,7 @@ pub fn fit_chain(
     let rows = 3 * joints;
     // Per sample k (1..n−1), the rows [A | y] of every joint; then their moving average.
     let mut a = vec![DMatrix::<f64>::zeros(rows, unknowns + 1); n];
-    for k in 1..n.saturating_sub(1) {
+    for (k, m) in a.iter_mut().enumerate().take(n.saturating_sub(1)).skip(1) {
         for (j, pair) in sensors.windows(2).enumerate() {
             for (side, s) in pair.iter().enumerate() {
                 let r = s.q_earth_sensor[k].to_rotation_matrix().into_inner();
@@ -117,7 +117,6 @@ pub fn fit_chain(
                 // Proximal: R_p f_p − R_p b_p + R_p Γ_p r_p; distal with the opposite sign; the
                 // specific forces go to the right-hand side.
                 let sign = if side == 0 { 1.0 } else { -1.0 };
-                let m = &mut a[k];
                 m.view_mut((3 * j, 6 * j + 3 * side), (3, 3)).copy_from(&(sign * r * gamma));
                 m.view_mut((3 * j, bias_col(j + side)), (3, 3)).copy_from(&(-sign * r));
                 let y = -sign * r * s.acc_m_s2[k];
@@ -125,15 +124,15 @@ pub fn fit_chain(
                 col += y;
             }
         }
-        if let Some(m) = moving {
-            let s = &sensors[m.joint];
+        if let Some(c) = moving {
+            let s = &sensors[c.joint];
             let r = s.q_earth_sensor[k].to_rotation_matrix().into_inner();
             let (w, gamma) = (s.gyr_rad_s[k], gamma(s, k, dt_s));
             for i in 0..MOVING_TERMS {
-                let (b0, b1, b2) = (m.basis_m[k - 1][i], m.basis_m[k][i], m.basis_m[k + 1][i]);
+                let (b0, b1, b2) = (c.basis_m[k - 1][i], c.basis_m[k][i], c.basis_m[k + 1][i]);
                 let (b_dot, b_ddot) = ((b2 - b0) / (2.0 * dt_s), (b2 - 2.0 * b1 + b0) / (dt_s * dt_s));
                 let col = r * (gamma * b1 + 2.0 * w.cross(&b_dot) + b_ddot);
-                a[k].view_mut((3 * m.joint, moving_col + i), (3, 1)).copy_from(&col);
+                m.view_mut((3 * c.joint, moving_col + i), (3, 1)).copy_from(&col);
             }
         }
     }
