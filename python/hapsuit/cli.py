@@ -34,6 +34,7 @@ COMMAND_MODULES = [
     "hapsuit.commands.demo",
     "hapsuit.commands.replay",
     "hapsuit.commands.export",
+    "hapsuit.commands.study",
 
     # --- programming by demonstration ---
     "hapsuit.commands.pbd",

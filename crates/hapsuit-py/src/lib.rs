@@ -25,6 +25,7 @@ mod pipeline;
 mod py_backend;
 mod runtime;
 mod sim_suit;
+mod stepped_suit;
 mod fault_proxy;
 mod replay;
 mod ros1;
@@ -51,6 +52,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     pipeline::register(m)?;
     runtime::register(m)?;
     sim_suit::register(m)?;
+    stepped_suit::register(m)?;
     fault_proxy::register(m)?;
     replay::register(m)?;
     ros1::register(m)?;

@@ -1,0 +1,235 @@
+"""The simulated operator of the study, a closed loop: each 10 ms they see the scene as it was a
+visual delay ago (with a person's error on each glance), feel the pinch device and read the
+dashboard's prompts, and move. They follow the calibration's prompts (N, T, F poses), press the
+clutch, then do the task in aimed movements: each one planned from what they see (the hand moved
+by what they think the gripper must still go, over Fitts' time), then watched until the robot has
+settled, then corrected, until the gripper is where it must be. A grasp that does not lift the
+object is retried; the parameters are an :class:`~hapsuit.study.operators.Operator`'s."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hapsuit import _core
+from hapsuit.study.hand import Hand, min_jerk
+from hapsuit.study.operators import Operator
+
+TICK_S = 0.01
+#: The pinch the operator holds open and squeezes toward [m] (the simulated suit's).
+FINGER_OPEN_M, FINGER_SQUEEZE_M = 0.08, 0.02
+#: How high above the object the operator brings the gripper before going down, and lifts it [m].
+ABOVE_M = 0.10
+#: How far above the table the fingertips stay when grasping and placing [m].
+TIP_CLEARANCE_M = 0.015
+#: Time to move between calibration poses [s] (a deliberate posture change).
+POSE_MOVE_S = 1.5
+#: The working arm's pose when the operator engages (θ3 shoulder flexion, θ4 elbow flexion) [rad].
+READY_Q_RAD = np.array([0.0, 0.0, 0.6, 1.2, 0.0, 0.0, 0.0])
+#: The most aimed movements toward one place before the operator goes on as it is.
+MAX_CORRECTIONS = 10
+
+
+@dataclass
+class Seen:
+    """What the operator sees (MuJoCo's truth, a visual delay old): the fingertip, the object's
+    centre [m, base frame] and the gripper's opening [m]."""
+
+    tip_m: np.ndarray
+    object_m: np.ndarray
+    opening_m: float
+
+
+class OperatorModel:
+    def __init__(self, op: Operator, lengths_m, side: str, obj, table_z_m: float, target_xy_m):
+        self.op, self.side, self.obj, self.table_z_m = op, side, obj, table_z_m
+        self.target_xy_m = np.array(target_xy_m)
+        self.rng = np.random.default_rng(op.seed + 1)
+        ua, fa, hand, _ = lengths_m
+        self.hands = {s: Hand(s, ua, fa, hand) for s in ("left", "right")}
+        self.q = {s: np.array(_core.arm_pose_joint_angles("N", s)) for s in ("left", "right")}
+        self.finger = FINGER_OPEN_M
+        self.clutch = False
+        self.gain = 1.0  # what the operator believes the robot's scale is; learnt by watching
+        self.t_s = 0.0
+        self.task_started_s: float | None = None
+        self.done_s: float | None = None
+        self.done = False
+        self.holding = False
+        self.retries = 0
+        self.seen: Seen | None = None
+        self.feedback: dict = {}
+        self._plan = self._behaviour()
+
+    # --- one tick ---
+    def step(self, seen: Seen, feedback: dict):
+        """The operator's body this tick: (q_left, q_right, finger intent [l, r], clutch [l, r]),
+        or None when they have finished."""
+        self.seen, self.feedback = seen, feedback
+        self.t_s += TICK_S
+        try:
+            next(self._plan)
+        except StopIteration:
+            return None
+        fingers = [FINGER_OPEN_M, FINGER_OPEN_M]
+        clutch = [False, False]
+        k = 0 if self.side == "left" else 1
+        fingers[k], clutch[k] = self.finger, self.clutch
+        return (list(self.q["left"]), list(self.q["right"]), fingers, clutch)
+
+    # --- what they perceive ---
+    def glance(self) -> Seen:
+        """One look at the scene (a visual delay old)."""
+        return self.seen
+
+    def judged(self, offset_m: np.ndarray) -> np.ndarray:
+        """An offset seen between two things in view (where the gripper must still go), as this
+        glance judges it: each axis off by a Weber fraction of the offset and a floor (depth,
+        the robot's x, several times worse)."""
+        floor = np.array([self.op.sigma_depth_m, self.op.sigma_across_m, self.op.sigma_across_m])
+        sigma = np.hypot(self.op.weber_fraction * np.abs(offset_m), floor)
+        return offset_m + self.rng.normal(0.0, sigma)
+
+    # --- building blocks (generators: one yield per tick) ---
+    def wait(self, seconds: float):
+        for _ in range(max(1, int(round(seconds / TICK_S)))):
+            yield
+
+    def move(self, side: str, q_to: np.ndarray, seconds: float):
+        """A minimum-jerk movement of one arm's joints to ``q_to`` over ``seconds``."""
+        q_from = self.q[side].copy()
+        n = max(1, int(round(seconds / TICK_S)))
+        for i in range(1, n + 1):
+            self.q[side] = q_from + (q_to - q_from) * min_jerk(i / n)
+            yield
+
+    def settle(self, timeout_s: float = 3.0):
+        """Watches the gripper until it has stopped (moved < 3 mm over 0.2 s) or ``timeout_s``."""
+        last, still = self.seen.tip_m.copy(), 0
+        for _ in range(int(timeout_s / TICK_S)):
+            yield
+            moved = np.linalg.norm(self.seen.tip_m - last)
+            last = self.seen.tip_m.copy()
+            still = still + 1 if moved < 0.003 * TICK_S / 0.2 * 5 else 0
+            if still * TICK_S >= 0.2:
+                return
+
+    def aim(self, error_m, width_m: float):
+        """Aimed movements until what ``error_m(glance)`` says is left (where the gripper must
+        still go, base frame) is within half of ``width_m``."""
+        hand = self.hands[self.side]
+        p_hand, R_hand = hand.pose(self.q[self.side])
+        for _ in range(MAX_CORRECTIONS):
+            seen = self.glance()
+            e = self.judged(error_m(seen))
+            if np.linalg.norm(e) <= width_m / 2:
+                return
+            dh = e / self.gain
+            p_hand = hand.pose(self.q[self.side])[0]
+            q_to, _ = hand.reach(p_hand + dh, R_hand, self.q[self.side])
+            moved_hand = hand.pose(q_to)[0] - p_hand
+            tip_before = seen.tip_m
+            yield from self.move(self.side, q_to, self.op.movement_time_s(float(np.linalg.norm(e)), width_m))
+            yield from self.settle()
+            yield from self.wait(self.op.visual_delay_s)
+            # The gain learnt from what this movement did (only from movements long enough to judge).
+            after = self.glance().tip_m
+            if np.linalg.norm(moved_hand) > 0.02:
+                observed = float(np.dot(after - tip_before, moved_hand) / np.dot(moved_hand, moved_hand))
+                self.gain = 0.5 * self.gain + 0.5 * float(np.clip(observed, 0.3, 5.0))
+
+    def to_point(self, point_m: np.ndarray, width_m: float):
+        yield from self.aim(lambda seen: point_m - seen.tip_m, width_m)
+
+    # --- the session ---
+    def _behaviour(self):
+        yield from self.calibrate()
+        if not self.feedback.get("calibrated"):
+            return
+        yield from self.engage()
+        self.task_started_s = self.t_s
+        yield from self.pick_and_place()
+
+    def calibrate(self):
+        """Follows the dashboard's calibration prompts: the pose each one names, reached a
+        reaction time after it appears; gives up if the calibration is refused."""
+        poses = {"warm_up": "N", "n": "N", "t": "T", "f": "F", "idle": "N"}
+        held = "N"
+        for _ in range(int(120 / TICK_S)):
+            phase = self.feedback.get("phase", "idle")
+            if phase in ("done", "refused"):
+                return
+            want = poses.get(phase, held)
+            if want != held:
+                yield from self.wait(self.op.reaction_s)
+                q = {s: np.array(_core.arm_pose_joint_angles(want, s)) for s in ("left", "right")}
+                n = int(round(POSE_MOVE_S / TICK_S))
+                q0 = {s: self.q[s].copy() for s in q}
+                for i in range(1, n + 1):
+                    for s in q:
+                        self.q[s] = q0[s] + (q[s] - q0[s]) * min_jerk(i / n)
+                    yield
+                held = want
+            yield
+
+    def engage(self):
+        """The working hand brought to the middle of its reach (upper arm forward 35°, elbow bent
+        70°: room to move every way), its clutch pressed for 0.3 s, then the other arm lowered to
+        rest."""
+        yield from self.wait(self.op.reaction_s)
+        yield from self.move(self.side, READY_Q_RAD.copy(), POSE_MOVE_S)
+        yield from self.wait(self.op.reaction_s)
+        self.clutch = True
+        yield from self.wait(0.3)
+        self.clutch = False
+        yield from self.wait(self.op.reaction_s)
+        other = "left" if self.side == "right" else "right"
+        yield from self.move(other, np.array(_core.arm_pose_joint_angles("N", other)), POSE_MOVE_S)
+
+    def pick_and_place(self):
+        o, up = self.obj, np.array([0.0, 0.0, ABOVE_M])
+        # The fingertips at the object's middle, or just above the table for a low object.
+        grip_dz = max(o.height_m / 2 - 0.03, TIP_CLEARANCE_M) - o.height_m / 2
+        width_grasp = 0.016  # the slack between the open fingers and the object, about
+        while True:
+            seen = self.glance()
+            above = seen.object_m + up
+            yield from self.to_point(above, 0.03)
+            yield from self.aim(lambda s: (s.object_m + [0, 0, ABOVE_M]) - s.tip_m, width_grasp)
+            yield from self.aim(lambda s: (s.object_m + [0, 0, grip_dz]) - s.tip_m, width_grasp)
+            self.finger = FINGER_SQUEEZE_M
+            yield from self.wait(self.op.reaction_s)
+            yield from self.settle_gripper()
+            self.holding = True
+            lift_from = self.glance().object_m
+            yield from self.to_point(self.glance().tip_m + up, 0.04)
+            if self.glance().object_m[2] - lift_from[2] > 0.04:
+                break
+            # The object stayed: open, and try again from above it.
+            self.holding = False
+            self.retries += 1
+            self.finger = FINGER_OPEN_M
+            yield from self.settle_gripper()
+            yield from self.to_point(self.glance().tip_m + up, 0.04)
+        target = np.array([*self.target_xy_m, 0.0])
+        # Carry: the object (not the gripper) to above the target.
+        yield from self.aim(lambda s: np.array([*(target[:2] - s.object_m[:2]), self.table_z_m + o.height_m / 2 + ABOVE_M - s.object_m[2]]), 0.03)
+        yield from self.aim(lambda s: np.array([*(target[:2] - s.object_m[:2]), self.table_z_m + o.height_m / 2 + 0.005 - s.object_m[2]]), 0.02)
+        self.finger = FINGER_OPEN_M
+        yield from self.wait(self.op.reaction_s)
+        yield from self.settle_gripper()
+        self.holding = False
+        self.done_s = self.t_s
+        yield from self.to_point(self.glance().tip_m + up, 0.04)
+        self.done = True
+
+    def settle_gripper(self, timeout_s: float = 3.0):
+        """Watches the gripper until its fingers have stopped (1 mm over 0.2 s)."""
+        last, still = self.seen.opening_m, 0
+        for _ in range(int(timeout_s / TICK_S)):
+            yield
+            still = still + 1 if abs(self.seen.opening_m - last) < 0.001 / 20 else 0
+            last = self.seen.opening_m
+            if still * TICK_S >= 0.2:
+                return

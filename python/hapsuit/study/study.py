@@ -1,0 +1,60 @@
+"""The study: N trials, each with its own operator (seeds 1..N) and one of the scene's objects in
+turn, run in parallel worker processes; their results summarised in Table 3's columns beside the
+paper's figures."""
+
+from __future__ import annotations
+
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from hapsuit.study.operators import draw_operator
+from hapsuit.study.trial import TrialResult, run_trial, scene_placements
+
+#: The paper's Table 3: 30 trials, all successful, completion time 67.4 ± 18.3 s (no per-object
+#: times, drops, retries or forces reported).
+PAPER = {"trials": 30, "successes": 30, "completion_time_mean_s": 67.4, "completion_time_sd_s": 18.3}
+
+
+def _trial(args) -> TrialResult:
+    seed, placement, record = args
+    return run_trial(draw_operator(seed), placement, record=record)
+
+
+def run_study(trials: int, workers: int = 2, record_dir: Path | None = None, on_result=None) -> list[TrialResult]:
+    """Trial k (0-based) has the operator of seed k + 1 and the scene's object k mod 3."""
+    placements = scene_placements()
+    jobs = [(k + 1, placements[k % len(placements)], record_dir / f"trial_{k + 1:02d}.mcap" if record_dir else None)
+            for k in range(trials)]
+    results = []
+    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+        for r in pool.map(_trial, jobs):
+            results.append(r)
+            if on_result:
+                on_result(r)
+    return results
+
+
+def _mean_sd(x: list[float]) -> tuple[float | None, float | None]:
+    if not x:
+        return None, None
+    return float(np.mean(x)), float(np.std(x, ddof=1)) if len(x) > 1 else 0.0
+
+
+def summary(results: list[TrialResult]) -> dict:
+    """Table 3's columns (and drops, retries, peak grip force), overall and per object."""
+    def block(rs: list[TrialResult]) -> dict:
+        times = [r.completion_time_s for r in rs if r.success]
+        mean, sd = _mean_sd(times)
+        return {"trials": len(rs), "successes": sum(r.success for r in rs),
+                "success_rate": sum(r.success for r in rs) / len(rs) if rs else None,
+                "completion_time_mean_s": mean, "completion_time_sd_s": sd,
+                "drops": sum(r.drops for r in rs), "retries": sum(r.retries for r in rs),
+                "peak_grip_force_n": max((r.peak_grip_force_n for r in rs), default=None)}
+    names = list(dict.fromkeys(r.object for r in results))
+    out = {"engine": "mujoco", **block(results),
+           "completion_time_s": [r.completion_time_s for r in results if r.success],
+           "per_object": {n: block([r for r in results if r.object == n]) for n in names},
+           "paper": PAPER, "results": [r.as_dict() for r in results]}
+    return out
