@@ -56,6 +56,7 @@ nav:
       - Robots: robots.md
       - Other tools (BVH, OpenSim, LSL, Foxglove): other-tools.md
       - Programming by demonstration: pbd.md
+      - The user study in MuJoCo: study.md
       - Troubleshooting: troubleshooting.md
   - Building the suit:
       - Bill of materials: build/index.md

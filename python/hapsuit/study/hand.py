@@ -10,9 +10,10 @@ import numpy as np
 
 from hapsuit import _core
 
-#: θ1..θ7 ranges [rad] in the left arm's sense (the right arm's θ1, θ2 run the other way):
-#: θ1..θ4 as the simulated subject's reaching (hapsuit-simsuit's hand_ik), the wrist ±1.2 rad.
-RANGE_RAD = np.array([(-0.4, 1.2), (-0.9, 0.9), (-0.3, 2.0), (0.0, 2.2), (-1.2, 1.2), (-1.2, 1.2), (-1.2, 1.2)])
+#: θ1..θ7 ranges [rad] in the left arm's sense (the right arm's θ1, θ2 run the other way): an
+#: adult's active ranges of motion, kept inside the usual clinical figures (AAOS, e.g. shoulder
+#: flexion 0–180°, elbow 0–150°, wrist ±70°) with a margin.
+RANGE_RAD = np.array([(-0.8, 1.5), (-1.2, 1.2), (-0.5, 2.5), (0.0, 2.4), (-1.2, 1.2), (-1.2, 1.2), (-1.2, 1.2)])
 
 
 def _matrix(wxyz) -> np.ndarray:

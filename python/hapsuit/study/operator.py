@@ -27,8 +27,11 @@ TIP_CLEARANCE_M = 0.015
 POSE_MOVE_S = 1.5
 #: The working arm's pose when the operator engages (θ3 shoulder flexion, θ4 elbow flexion) [rad].
 READY_Q_RAD = np.array([0.0, 0.0, 0.6, 1.2, 0.0, 0.0, 0.0])
+#: A hand place farther than this from where the arm can reach makes the operator re-index
+#: (clutch out, hand back, clutch in) [m].
+REINDEX_M = 0.01
 #: The most aimed movements toward one place before the operator goes on as it is.
-MAX_CORRECTIONS = 10
+MAX_CORRECTIONS = 15
 
 
 @dataclass
@@ -58,6 +61,7 @@ class OperatorModel:
         self.done = False
         self.holding = False
         self.retries = 0
+        self.reindexes = 0
         self.seen: Seen | None = None
         self.feedback: dict = {}
         self._plan = self._behaviour()
@@ -119,7 +123,9 @@ class OperatorModel:
         """Aimed movements until what ``error_m(glance)`` says is left (where the gripper must
         still go, base frame) is within half of ``width_m``."""
         hand = self.hands[self.side]
-        p_hand, R_hand = hand.pose(self.q[self.side])
+        # The hand kept turned as it was at the clutch press (the ready pose), so the gripper
+        # keeps the orientation it had then.
+        R_hand = hand.pose(READY_Q_RAD)[1]
         for _ in range(MAX_CORRECTIONS):
             seen = self.glance()
             e = self.judged(error_m(seen))
@@ -127,7 +133,12 @@ class OperatorModel:
                 return
             dh = e / self.gain
             p_hand = hand.pose(self.q[self.side])[0]
-            q_to, _ = hand.reach(p_hand + dh, R_hand, self.q[self.side])
+            q_to, left_m = hand.reach(p_hand + dh, R_hand, self.q[self.side])
+            if left_m > REINDEX_M:
+                # Out of comfortable reach: clutch out, bring the hand back to the ready pose,
+                # clutch in (the robot holds meanwhile), and look again.
+                yield from self.reindex()
+                continue
             moved_hand = hand.pose(q_to)[0] - p_hand
             tip_before = seen.tip_m
             yield from self.move(self.side, q_to, self.op.movement_time_s(float(np.linalg.norm(e)), width_m))
@@ -173,17 +184,26 @@ class OperatorModel:
                 held = want
             yield
 
+    def press_clutch(self):
+        self.clutch = True
+        yield from self.wait(0.3)
+        self.clutch = False
+        yield from self.wait(self.op.reaction_s)
+
+    def reindex(self):
+        """Clutch out, the hand back to the ready pose, clutch in."""
+        self.reindexes += 1
+        yield from self.press_clutch()
+        yield from self.move(self.side, READY_Q_RAD.copy(), self.op.movement_time_s(0.3, 0.05))
+        yield from self.press_clutch()
+
     def engage(self):
         """The working hand brought to the middle of its reach (upper arm forward 35°, elbow bent
         70°: room to move every way), its clutch pressed for 0.3 s, then the other arm lowered to
         rest."""
         yield from self.wait(self.op.reaction_s)
         yield from self.move(self.side, READY_Q_RAD.copy(), POSE_MOVE_S)
-        yield from self.wait(self.op.reaction_s)
-        self.clutch = True
-        yield from self.wait(0.3)
-        self.clutch = False
-        yield from self.wait(self.op.reaction_s)
+        yield from self.press_clutch()
         other = "left" if self.side == "right" else "right"
         yield from self.move(other, np.array(_core.arm_pose_joint_angles("N", other)), POSE_MOVE_S)
 
