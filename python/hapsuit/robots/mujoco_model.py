@@ -24,6 +24,10 @@ SIDES = ("left", "right")
 ARM_JOINTS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
 #: Physics step [s]: stiff position servos and finger contacts want ≤ 2 ms.
 TIMESTEP_S = 0.002
+#: MuJoCo's no-slip solver passes: its soft contacts otherwise let a held object creep through
+#: the fingers (≈ 3 mm/s at a light grip, whatever the friction), which a real grip does not do
+#: (MuJoCo's documentation, "noslip_iterations").
+NOSLIP_ITERATIONS = 10
 
 
 @dataclass(frozen=True)
@@ -196,6 +200,7 @@ def build_model(objects: list[tuple[str, float, float]] = (), urdf_path: Path | 
     spec.option.timestep = TIMESTEP_S
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.noslip_iterations = NOSLIP_ITERATIONS
     _add_arm_servos(spec)
     for side in SIDES:
         _add_gripper(spec, side, gripper)

@@ -134,9 +134,10 @@ class OperatorModel:
             dh = e / self.gain
             p_hand = hand.pose(self.q[self.side])[0]
             q_to, left_m = hand.reach(p_hand + dh, R_hand, self.q[self.side])
-            if left_m > REINDEX_M:
+            if left_m > REINDEX_M and np.linalg.norm(self.q[self.side] - READY_Q_RAD) > 0.1:
                 # Out of comfortable reach: clutch out, bring the hand back to the ready pose,
-                # clutch in (the robot holds meanwhile), and look again.
+                # clutch in (the robot holds meanwhile), and look again (from the ready pose
+                # the operator goes as far as the arm reaches).
                 yield from self.reindex()
                 continue
             moved_hand = hand.pose(q_to)[0] - p_hand

@@ -85,7 +85,7 @@ def run_trial(operator: Operator, placement: Placement, side: str = "right", rec
     delay_ticks = max(1, int(round(operator.visual_delay_s / TICK_S)))
     history: deque[Seen] = deque(maxlen=delay_ticks + 1)
     feedback = {"phase": "idle", "engaged": [False, False], "finger_force_n": [0.0, 0.0], "calibrated": False}
-    drops, peak_force, was_near, t_task0 = 0, 0.0, False, None
+    drops, peak_force, was_near = 0, 0.0, False
     max_steps = int((60.0 + GIVE_UP_S) / TICK_S)
     for _ in range(max_steps):
         tip = fingertip_m(robot, side)
@@ -95,11 +95,10 @@ def run_trial(operator: Operator, placement: Placement, side: str = "right", rec
         if command is None:
             break
         feedback = suit.step(*command)
-        if t_task0 is None and op.task_started_s is not None:
-            t_task0 = op.task_started_s
         peak_force = max(peak_force, robot.gripper_force_n(side))
-        near = np.linalg.norm(obj - tip) < DROP_DISTANCE_M and obj[2] > start[2] + 0.02
-        if was_near and not near and obj[2] < start[2] + 0.02 and op.holding:
+        # A drop: the object leaves the fingers while the operator holds it (not at the release).
+        near = bool(np.linalg.norm(obj - tip) < DROP_DISTANCE_M)
+        if was_near and not near and op.holding:
             drops += 1
         was_near = near and op.holding
         if op.task_started_s is not None and suit.t_s - op.task_started_s > GIVE_UP_S:
