@@ -64,13 +64,19 @@ class ObjectSpec:
     mass_kg: float
     friction: float
     source: str
+    #: Rolling friction [m]: the rolling-resistance coefficient times the radius (MuJoCo's third
+    #: friction coefficient, a torque per newton of normal force; 0: none modelled).
+    rolling_m: float = 0.0
 
 
 #: Sizes as the kinematic simulator's presets (crates/hapsuit-sim/src/objects.rs); masses and
 #: friction from the sources named.
 OBJECTS = {
     "tennis_ball": ObjectSpec("tennis_ball", "sphere", 0.0335, 0.067, 0.058, 0.8,
-                              "ITF rules of tennis, appendix I: 56.0–59.4 g, 6.54–6.86 cm; felt on rubber μ≈0.8 (assumption)"),
+                              "ITF rules of tennis, appendix I: 56.0–59.4 g, 6.54–6.86 cm; felt on rubber μ≈0.8 (assumption); "
+                              "rolling resistance of felt on a table c_rr≈0.02 (assumption, of the order of soft balls on hard "
+                              "floors) → 0.02 × 33.5 mm",
+                              rolling_m=0.02 * 0.0335),
     "small_plastic_bottle": ObjectSpec("small_plastic_bottle", "cylinder", 0.030, 0.15, 0.25, 0.5,
                                        "a 250 ml PET bottle, full (assumption); PET on rubber μ≈0.5 (assumption)"),
     "glass": ObjectSpec("glass", "cylinder", 0.035, 0.10, 0.20, 0.6,
@@ -172,8 +178,11 @@ def _add_object(spec: mujoco.MjSpec, o: ObjectSpec, x_m: float, y_m: float, tabl
     body = spec.worldbody.add_body(name=o.name, pos=[x_m, y_m, table_z_m + o.height_m / 2])
     body.add_freejoint(name=f"{o.name}_free")
     if o.shape == "sphere":
+        # condim 6: sliding, torsional and rolling friction (a ball without rolling resistance
+        # rolls on from any touch).
         body.add_geom(name=o.name, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[o.radius_m, 0, 0],
-                      mass=o.mass_kg, friction=[o.friction, 0.01, 0.0001], condim=4, rgba=[0.8, 0.9, 0.2, 1])
+                      mass=o.mass_kg, friction=[o.friction, 0.01, max(o.rolling_m, 0.0001)], condim=6 if o.rolling_m else 4,
+                      rgba=[0.8, 0.9, 0.2, 1])
     else:
         body.add_geom(name=o.name, type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[o.radius_m, o.height_m / 2, 0],
                       mass=o.mass_kg, friction=[o.friction, 0.01, 0.0001], condim=4, rgba=[0.6, 0.8, 1.0, 0.8])

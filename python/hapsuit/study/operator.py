@@ -108,6 +108,18 @@ class OperatorModel:
             self.q[side] = q_from + (q_to - q_from) * min_jerk(i / n)
             yield
 
+    def move_hand(self, p_to_m: np.ndarray, R_hand: np.ndarray, seconds: float):
+        """An aimed movement of the working hand: straight to ``p_to_m`` with a minimum-jerk
+        speed profile over ``seconds`` (hand paths of aimed movements are nearly straight: Morasso
+        1981, *Exp. Brain Res.* 42:223–227; Flash & Hogan 1985), the hand kept turned ``R_hand``."""
+        hand = self.hands[self.side]
+        p_from = hand.pose(self.q[self.side])[0]
+        n = max(1, int(round(seconds / TICK_S)))
+        for i in range(1, n + 1):
+            p = p_from + (p_to_m - p_from) * min_jerk(i / n)
+            self.q[self.side], _ = hand.reach(p, R_hand, self.q[self.side], iterations=4)
+            yield
+
     def settle(self, timeout_s: float = 3.0):
         """Watches the gripper until it has stopped (moved < 3 mm over 0.2 s) or ``timeout_s``."""
         last, still = self.seen.tip_m.copy(), 0
@@ -142,7 +154,7 @@ class OperatorModel:
                 continue
             moved_hand = hand.pose(q_to)[0] - p_hand
             tip_before = seen.tip_m
-            yield from self.move(self.side, q_to, self.op.movement_time_s(float(np.linalg.norm(e)), width_m))
+            yield from self.move_hand(p_hand + moved_hand, R_hand, self.op.movement_time_s(float(np.linalg.norm(e)), width_m))
             yield from self.settle()
             yield from self.wait(self.op.visual_delay_s)
             # The gain learnt from what this movement did (only from movements long enough to judge).
