@@ -45,3 +45,26 @@ def test_the_summary_has_table_3s_columns(two_trials):
     assert len(s["completion_time_s"]) == s["successes"]
     assert set(s["per_object"]) == {"tennis_ball", "small_plastic_bottle"}
     assert np.isclose(s["paper"]["completion_time_mean_s"], 67.4)
+
+
+def test_the_mujoco_world_shows_its_objects_to_the_pipeline_and_the_dashboard():
+    """MujocoRobot.objects() goes through the Python back end adapter into the pipeline's snapshot,
+    and the dashboard's state carries the table and each object's shape where MuJoCo has them."""
+    import os
+
+    from hapsuit import _core
+    from hapsuit.dashboard.scene_state import scene_objects
+    from hapsuit.robot import baxter_urdf_path, read_urdf
+    from hapsuit.robots.mujoco import MujocoRobot
+    from hapsuit.robots.mujoco_model import OBJECTS, TABLE
+
+    robot = MujocoRobot(objects=[("glass", 0.65, -0.60), ("tennis_ball", 0.70, -0.70)])
+    pipe = _core.LivePipeline(read_urdf(baxter_urdf_path()), os.urandom(32), port=0, host="127.0.0.1", robot=robot)
+    objects = pipe.snapshot()["objects"]
+    assert [o["name"] for o in objects] == ["glass", "tennis_ball"] and all(o["held_by"] is None for o in objects)
+    np.testing.assert_allclose(objects[0]["position_m"], [0.65, -0.60, TABLE.top_z_m + OBJECTS["glass"].height_m / 2],
+                               atol=2e-3)
+    state = scene_objects(objects)
+    assert state["table"]["top_z_m"] == TABLE.top_z_m
+    assert [(o["name"], o["shape"]) for o in state["objects"]] == [("glass", "cylinder"), ("tennis_ball", "sphere")]
+    assert scene_objects([]) == {}

@@ -60,6 +60,8 @@ export class SceneView {
     this.bones = [];
     this.sensors = new Map();
     this.targets = new Map();
+    this.objects = new Map();
+    this.table = null;
     this.robotRoot = new THREE.Group();
     this.robotRoot.name = 'robot';
     this.scene.add(this.robotRoot);
@@ -171,6 +173,32 @@ export class SceneView {
       }
       m.position.set(...p);
     }
+    if (robot.table && !this.table) this._addTable(robot.table);
+    for (const o of robot.objects || []) this._object(o).position.set(...o.p_m);
+  }
+
+  // The robot world's table: a box whose top is at top_z_m (base frame).
+  _addTable(t) {
+    const [hx, hy] = t.half_xy_m;
+    this.table = new THREE.Mesh(new THREE.BoxGeometry(2 * hx, 2 * hy, t.thickness_m),
+      new THREE.MeshStandardMaterial({ color: 0x8c6640, roughness: 0.8 }));
+    this.table.name = 'table';
+    this.table.position.set(t.centre_xy_m[0], t.centre_xy_m[1], t.top_z_m - t.thickness_m / 2);
+    this.robotRoot.add(this.table);
+  }
+
+  // An object of the robot world, made when first seen: a sphere or an upright cylinder.
+  _object(o) {
+    let m = this.objects.get(o.name);
+    if (!m) {
+      const geom = o.shape === 'sphere' ? new THREE.SphereGeometry(o.radius_m, 16, 12)
+        : new THREE.CylinderGeometry(o.radius_m, o.radius_m, o.height_m, 20).rotateX(Math.PI / 2);
+      m = new THREE.Mesh(geom, new THREE.MeshStandardMaterial({ color: o.shape === 'sphere' ? 0xd8e030 : 0x99ccff }));
+      m.name = `object:${o.name}`;
+      this.robotRoot.add(m);
+      this.objects.set(o.name, m);
+    }
+    return m;
   }
 
   // The drawn skeleton's points, in the torso frame [m].
@@ -188,6 +216,13 @@ export class SceneView {
       out[name] = { p_m: m.position.toArray(), q: [q.w, q.x, q.y, q.z] };
     }
     return out;
+  }
+
+  // The drawn objects' centres and the table's top, in the robot's base frame [m].
+  objectPositions() {
+    const out = {};
+    for (const [name, m] of this.objects) out[name] = m.position.toArray();
+    return { objects: out, table_top_z_m: this.table ? this.table.position.z + this.table.geometry.parameters.depth / 2 : null };
   }
 
   // The drawn robot links' origins, in the robot's base frame [m].

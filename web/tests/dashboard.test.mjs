@@ -103,7 +103,8 @@ test('the drawn skeleton, sensors and robot are the state the server sent, withi
     const f = await page.evaluate(() => {
       const s = window.hapsuit.state, v = window.hapsuit.scene;
       return { t: s.t_us, drawnHuman: v.humanPoints(), sentHuman: s.human.points_torso_m, drawnSensors: v.sensorPoses(),
-        sentSensors: s.human.sensors, drawnRobot: v.robotLinkPositions(Object.keys(s.robot.links_m)), sentRobot: s.robot.links_m };
+        sentSensors: s.human.sensors, drawnRobot: v.robotLinkPositions(Object.keys(s.robot.links_m)), sentRobot: s.robot.links_m,
+        drawnObjects: v.objectPositions(), sentObjects: s.robot.objects, sentTable: s.robot.table };
     });
     const check = (drawn, sent, what) => {
       assert.deepEqual(Object.keys(drawn).sort(), Object.keys(sent).sort(), what);
@@ -114,6 +115,10 @@ test('the drawn skeleton, sensors and robot are the state the server sent, withi
     };
     check(f.drawnHuman, f.sentHuman, 'skeleton');
     check(f.drawnRobot, f.sentRobot, 'robot');
+    // The robot world's table and objects, where the robot world has them.
+    assert.equal(f.sentObjects.length, 3);
+    check(f.drawnObjects.objects, Object.fromEntries(f.sentObjects.map((o) => [o.name, o.p_m])), 'object');
+    assert.ok(Math.abs(f.drawnObjects.table_top_z_m - f.sentTable.top_z_m) < 1e-9, `table top ${f.drawnObjects.table_top_z_m}`);
     check(Object.fromEntries(Object.entries(f.drawnSensors).map(([n, x]) => [n, x.p_m])),
       Object.fromEntries(f.sentSensors.map((x) => [x.name, x.p_m])), 'sensor');
     for (const x of f.sentSensors) {

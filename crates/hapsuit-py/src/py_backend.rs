@@ -25,6 +25,8 @@ pub struct PyBackend {
     /// `hapsuit.robots.base.RobotBackend`'s); without, the trait's defaults.
     has_estop: bool,
     has_release_estop: bool,
+    /// Whether it knows a simulated world's objects (`objects()`, as `MujocoRobot`).
+    has_objects: bool,
 }
 
 fn slot(side: Side) -> usize {
@@ -85,6 +87,7 @@ impl PyBackend {
             has_advance: obj.hasattr("advance")?,
             has_estop: obj.hasattr("estop")?,
             has_release_estop: obj.hasattr("release_estop")?,
+            has_objects: obj.hasattr("objects")?,
             obj: obj.clone().unbind(),
             sides,
             joint_names,
@@ -190,6 +193,24 @@ impl RobotBackend for PyBackend {
         } else {
             Ok(())
         }
+    }
+
+    /// The object's `objects()`: (name, position [m, base frame], the holding arm's side name or
+    /// None) each; a malformed answer is printed and counts as none (the trait cannot fail).
+    fn objects(&self) -> Vec<(String, [f64; 3], Option<Side>)> {
+        if !self.has_objects {
+            return Vec::new();
+        }
+        Python::attach(|py| {
+            let got = self.obj.bind(py).call_method0("objects").and_then(|o| o.extract::<Vec<(String, [f64; 3], Option<String>)>>());
+            match got {
+                Ok(list) => list.into_iter().map(|(name, p, held)| (name, p, held.as_deref().and_then(Side::from_name))).collect(),
+                Err(e) => {
+                    e.print(py);
+                    Vec::new()
+                }
+            }
+        })
     }
 
     fn advance(&mut self, dt_s: f64) {

@@ -24,6 +24,8 @@ def register(subparsers) -> None:
     p.add_argument("--json", type=Path, metavar="FILE", help="write the results as JSON here")
     p.add_argument("--plot", type=Path, metavar="FILE.png", help="draw the completion-time histogram")
     p.add_argument("--record", type=Path, metavar="DIR", help="record each trial as DIR/trial_NN.mcap")
+    p.add_argument("--render", type=Path, metavar="FILE.png",
+                   help="MuJoCo's offscreen pictures of the first trial (object lifted, the end; needs EGL)")
     p.set_defaults(func=run)
 
 
@@ -51,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
         console.print(f"trial seed {r.seed:2d} {r.object:22s} {state:8s} {t:>8s}  retries {r.retries} drops {r.drops} "
                       f"placed {r.placement_error_m * 100:.1f} cm off, moved {r.moved_m * 100:.0f} cm")
 
-    results = run_study(args.trials, args.workers, args.record, progress)
+    results = run_study(args.trials, args.workers, args.record, progress, render=args.render)
     s = summary(results)
     s["wall_s"] = time.monotonic() - t0
     table = Table(title=f"pick-and-place, {s['trials']} trials (MuJoCo) beside the paper's Table 3")

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from hapsuit import _core
 from hapsuit.arms import load_calibration, save_calibration
-from hapsuit.dashboard.scene_state import BaxterLinks, Subject, human_points_torso_m, sensors_torso
+from hapsuit.dashboard.scene_state import BaxterLinks, Subject, human_points_torso_m, scene_objects, sensors_torso
 from hapsuit.recording import list_recordings
 
 #: The suit's boards, {id: (name, kind)}: hapsuit-runtime's table (pipeline/boards.rs).
@@ -91,7 +91,8 @@ class LiveSource:
             "robot": {"joints": joints, "links_m": self.links.positions_m(joints),
                       "targets": {side: a["target_base_m"] for side, a in s["arms"].items()
                                   if a["target_base_m"] is not None},
-                      "enabled": s["robot"]["enabled"], "error": s["robot"]["error"]},
+                      "enabled": s["robot"]["enabled"], "error": s["robot"]["error"],
+                      **scene_objects(s["objects"])},
             "haptics": {side: {"x_f_m": a["pinch_x_f_m"], "x_g_m": a["gripper_opening_m"],
                                "force_n": a["pinch_force_n"]}
                         for side, a in s["arms"].items() if a["pinch_x_f_m"] is not None},

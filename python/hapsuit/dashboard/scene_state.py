@@ -78,3 +78,25 @@ class BaxterLinks:
             q = np.array([joints.get(n, 0.0) for n in model.joint_names])
             out[f"{side}_{link}"] = model.fk(q)[:3, 3].tolist()
         return out
+
+
+def scene_objects(objects: list[dict]) -> dict:
+    """The robot world's table and objects for the 3-D view (spec/dashboard.md, ``robot.table``
+    and ``robot.objects``), from the snapshot's ``objects`` (name, ``position_m``, ``held_by``):
+    each object's shape and size from the MuJoCo model's ``OBJECTS`` (the kinematic world's
+    presets are the same sizes), the table from its ``TABLE``; nothing when the world has no
+    objects (a real robot)."""
+    if not objects:
+        return {}
+    from hapsuit.robots.mujoco_model import OBJECTS, TABLE
+
+    out = []
+    for o in objects:
+        spec = OBJECTS.get(o["name"])
+        if spec is None:
+            continue
+        out.append({"name": o["name"], "p_m": list(o["position_m"]), "shape": spec.shape, "radius_m": spec.radius_m,
+                    "height_m": spec.height_m, "held_by": o.get("held_by")})
+    table = {"top_z_m": TABLE.top_z_m, "centre_xy_m": list(TABLE.centre_xy_m), "half_xy_m": list(TABLE.half_xy_m),
+             "thickness_m": TABLE.thickness_m}
+    return {"table": table, "objects": out}

@@ -29,6 +29,7 @@ class MujocoRobot(RobotBackend):
         if not 0.0 < speed_ratio <= 1.0:
             raise ValueError(f"speed_ratio must be in (0, 1], got {speed_ratio}")
         self.model = build_model(list(objects), urdf_path, boxes=list(boxes))
+        self.object_names = [o[0] for o in objects]
         self.data = mujoco.MjData(self.model)
         self.speed_ratio = speed_ratio
         m = self.model
@@ -133,6 +134,22 @@ class MujocoRobot(RobotBackend):
         on the real gripper."""
         f = [-self.data.actuator_force[a] for a in self._finger_act[side]]
         return float(max(0.0, np.mean(f)))
+
+    def objects(self) -> list[tuple[str, list[float], str | None]]:
+        """The world's objects as the pipeline's snapshot and the dashboard show them: (name,
+        centre [m, base frame], the side whose two finger pads both touch it, or None)."""
+        m, d = self.model, self.data
+        touching: dict[int, set] = {}
+        for i in range(d.ncon):
+            c = d.contact[i]
+            for a, b in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
+                touching.setdefault(int(m.geom_bodyid[a]), set()).add(m.geom(b).name)
+        out = []
+        for name in self.object_names:
+            pads = touching.get(m.body(name).id, set())
+            held = next((s for s in SIDES if {f"{s}_pad_0", f"{s}_pad_1"} <= pads), None)
+            out.append((name, self.object_position_m(name).tolist(), held))
+        return out
 
     def object_position_m(self, name: str) -> np.ndarray:
         """An object's centre in the base frame [m]."""

@@ -23,6 +23,8 @@ FINGER_OPEN_M, FINGER_SQUEEZE_M = 0.08, 0.02
 ABOVE_M = 0.10
 #: How far above the table the fingertips stay when grasping and placing [m].
 TIP_CLEARANCE_M = 0.015
+#: The held object is brought this far above the table, then set down over ``SET_DOWN_S`` [m, s].
+PLACE_ABOVE_M, SET_DOWN_S = 0.03, 2.0
 #: Time to move between calibration poses [s] (a deliberate posture change).
 POSE_MOVE_S = 1.5
 #: The working arm's pose when the operator engages (θ3 shoulder flexion, θ4 elbow flexion) [rad].
@@ -248,7 +250,8 @@ class OperatorModel:
         target = np.array([*self.target_xy_m, 0.0])
         # Carry: the object (not the gripper) to above the target.
         yield from self.aim(lambda s: np.array([*(target[:2] - s.object_m[:2]), self.table_z_m + o.height_m / 2 + ABOVE_M - s.object_m[2]]), 0.03)
-        yield from self.aim(lambda s: np.array([*(target[:2] - s.object_m[:2]), self.table_z_m + o.height_m / 2 + 0.005 - s.object_m[2]]), 0.02)
+        yield from self.aim(lambda s: np.array([*(target[:2] - s.object_m[:2]), self.table_z_m + o.height_m / 2 + PLACE_ABOVE_M - s.object_m[2]]), 0.02)
+        yield from self.set_down()
         self.finger = FINGER_OPEN_M
         yield from self.wait(self.op.reaction_s)
         yield from self.settle_gripper()
@@ -256,6 +259,26 @@ class OperatorModel:
         self.done_s = self.t_s
         yield from self.to_point(self.glance().tip_m + up, 0.04)
         self.done = True
+
+    def set_down(self):
+        """Lowers the held object slowly until it is seen to stop going down while the hand
+        still does (it stands on the table), as a person sets a thing down before letting go."""
+        hand = self.hands[self.side]
+        R_hand = hand.pose(READY_Q_RAD)[1]
+        p0 = hand.pose(self.q[self.side])[0]
+        depth_m = (PLACE_ABOVE_M + 0.03) / self.gain  # past the table: the contact stops it
+        n = int(round(SET_DOWN_S / TICK_S))
+        z0 = last_z = self.seen.object_m[2]
+        still = 0
+        for i in range(1, n + 1):
+            self.q[self.side], _ = hand.reach(p0 - np.array([0, 0, depth_m * i / n]), R_hand, self.q[self.side], iterations=4)
+            yield
+            z = self.seen.object_m[2]
+            # Stopped, once it has come down most of the way (before, the robot has not yet moved).
+            still = still + 1 if (last_z - z < 0.0005 and z0 - z > PLACE_ABOVE_M / 2) else 0
+            last_z = z
+            if still * TICK_S >= self.op.visual_delay_s + 0.1:
+                return
 
     def settle_gripper(self, timeout_s: float = 3.0):
         """Watches the gripper until its fingers have stopped (1 mm over 0.2 s)."""

@@ -18,15 +18,17 @@ PAPER = {"trials": 30, "successes": 30, "completion_time_mean_s": 67.4, "complet
 
 
 def _trial(args) -> TrialResult:
-    seed, placement, record = args
-    return run_trial(draw_operator(seed), placement, record=record)
+    seed, placement, record, render = args
+    return run_trial(draw_operator(seed), placement, record=record, render=render)
 
 
-def run_study(trials: int, workers: int = 2, record_dir: Path | None = None, on_result=None) -> list[TrialResult]:
-    """Trial k (0-based) has the operator of seed k + 1 and the scene's object k mod 3."""
+def run_study(trials: int, workers: int = 2, record_dir: Path | None = None, on_result=None,
+              render: Path | None = None) -> list[TrialResult]:
+    """Trial k (0-based) has the operator of seed k + 1 and the scene's object k mod 3;
+    ``render``: MuJoCo's pictures of the first trial (a PNG)."""
     placements = scene_placements()
-    jobs = [(k + 1, placements[k % len(placements)], record_dir / f"trial_{k + 1:02d}.mcap" if record_dir else None)
-            for k in range(trials)]
+    jobs = [(k + 1, placements[k % len(placements)], record_dir / f"trial_{k + 1:02d}.mcap" if record_dir else None,
+             render if k == 0 else None) for k in range(trials)]
     results = []
     with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
         for r in pool.map(_trial, jobs):

@@ -71,9 +71,16 @@ def fingertip_m(robot: MujocoRobot, side: str) -> np.ndarray:
     return grip.xpos + grip.xmat.reshape(3, 3)[:, 2] * BAXTER_FINGERTIP_PAST_GRIPPER_M
 
 
+def _frame(robot: MujocoRobot) -> np.ndarray:
+    from hapsuit.study.render import frame
+
+    return frame(robot.model, robot.data)
+
+
 def run_trial(operator: Operator, placement: Placement, side: str = "right", record: Path | None = None,
-              sensor_errors: str | None = None) -> TrialResult:
-    """Runs one trial to success, give-up or ``GIVE_UP_S`` after the task began."""
+              sensor_errors: str | None = None, render: Path | None = None) -> TrialResult:
+    """Runs one trial to success, give-up or ``GIVE_UP_S`` after the task began; ``render``: a
+    PNG of MuJoCo's pictures of the object first lifted and of the end."""
     robot = MujocoRobot(objects=[(placement.name, *placement.start_xy_m)])
     suit = _core.SteppedSuit(read_urdf(baxter_urdf_path()), os.urandom(32), operator.seed, robot,
                              sensor_errors=sensor_errors, heading_rad=operator.heading_rad)
@@ -86,6 +93,7 @@ def run_trial(operator: Operator, placement: Placement, side: str = "right", rec
     history: deque[Seen] = deque(maxlen=delay_ticks + 1)
     feedback = {"phase": "idle", "engaged": [False, False], "finger_force_n": [0.0, 0.0], "calibrated": False}
     drops, peak_force, was_near = 0, 0.0, False
+    frames = []
     max_steps = int((60.0 + GIVE_UP_S) / TICK_S)
     for _ in range(max_steps):
         tip = fingertip_m(robot, side)
@@ -101,12 +109,18 @@ def run_trial(operator: Operator, placement: Placement, side: str = "right", rec
         if was_near and not near and op.holding:
             drops += 1
         was_near = near and op.holding
+        if render and not frames and op.holding and obj[2] > start[2] + 0.05:
+            frames.append(_frame(robot))
         if op.task_started_s is not None and suit.t_s - op.task_started_s > GIVE_UP_S:
             break
         if obj[2] < TABLE.top_z_m - 0.1:
             break  # off the table: out of the robot's reach, the operator gives up
     if record:
         suit.finish_recording()
+    if render:
+        from hapsuit.study.render import save_frames
+
+        save_frames(frames + [_frame(robot)], render)
     end = robot.object_position_m(placement.name)
     target = np.array(placement.target_xy_m)
     moved = float(np.linalg.norm(end[:2] - start[:2]))
