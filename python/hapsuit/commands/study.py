@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -34,6 +35,9 @@ def _fmt(mean, sd) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.render:
+        # MuJoCo picks its OpenGL back end when first imported: headless, EGL (OSMesa is absent here).
+        os.environ.setdefault("MUJOCO_GL", "egl")
     from rich.console import Console
     from rich.table import Table
 
