@@ -257,10 +257,13 @@ class OperatorModel:
         yield from self.settle_gripper()
         self.holding = False
         self.done_s = self.t_s
-        # Away from the object just let go: slowly straight up first, then on.
+        # Away from the object just let go: slowly straight up until the fingertips are seen
+        # clear of its top, then on.
         hand = self.hands[self.side]
         p0 = hand.pose(self.q[self.side])[0]
-        yield from self.move_hand(p0 + np.array([0, 0, PLACE_ABOVE_M / self.gain]), hand.pose(READY_Q_RAD)[1], SET_DOWN_S)
+        seen = self.glance()
+        clear_m = max(PLACE_ABOVE_M, seen.object_m[2] + o.height_m / 2 + 0.01 - seen.tip_m[2])
+        yield from self.move_hand(p0 + np.array([0, 0, clear_m / self.gain]), hand.pose(READY_Q_RAD)[1], SET_DOWN_S)
         yield from self.to_point(self.glance().tip_m + up, 0.04)
         self.done = True
 
