@@ -1,7 +1,7 @@
 """The study (hapsuit.study): operators drawn inside the stated ranges, and two trials through the
 whole chain (operator → SteppedSuit's IMU and pinch packets → live pipeline → MujocoRobot) on the
-stepped clock: each operator is calibrated by the live N/T/F protocol, engages, and the gripper
-closes on the object with a force the gripper's specification bounds."""
+stepped clock: each operator is calibrated by the live N/T/F protocol, engages, grips the object
+within the gripper's force limit and places it as the paper's success asks."""
 
 from __future__ import annotations
 
@@ -30,11 +30,14 @@ def two_trials():
     return run_study(2, workers=2)
 
 
-def test_two_trials_go_through_the_whole_chain(two_trials):
+def test_two_trials_go_through_the_whole_chain_and_place_their_objects(two_trials):
     for r in two_trials:
         assert r.calibrated, f"seed {r.seed}: the live calibration did not complete"
         assert 0.0 < r.peak_grip_force_n <= GRIPPER.max_force_n + 1e-9
-        assert r.sim_time_s > 15.0  # calibration, engagement and a task, not an early exit
+        # The paper's success: moved 50 cm, within 5 cm of the target, never dropped.
+        assert r.success and r.drops == 0, r
+        assert r.moved_m >= 0.5 and r.placement_error_m <= 0.05
+        assert 5.0 < r.completion_time_s < r.sim_time_s
     assert [r.object for r in two_trials] == ["tennis_ball", "small_plastic_bottle"]
 
 

@@ -94,7 +94,7 @@ test('the wizard shows each sensor\'s magnetometer calibration, then the N-, T- 
   assert.equal(await page.isDisabled('#cal-retry'), true);
 });
 
-test('the drawn skeleton, sensors and robot are the state the server sent, within 1 mm', async () => {
+test('the drawn skeleton, sensors, robot, table and objects are the state the server sent, within 1 mm', async () => {
   await page.waitForFunction(() => Object.keys(window.hapsuit.state.human.points_torso_m).length === 10
     && window.hapsuit.state.human.sensors.length === 7, null, { timeout: 10000 });
   const moved = { human: 0, robot: 0 };
