@@ -78,10 +78,6 @@ pub struct PySteppedSuit {
     urdf_text: String,
 }
 
-fn side_arg(side: &str) -> PyResult<usize> {
-    Side::from_name(side).map(|s| if s == Side::Left { 0 } else { 1 }).ok_or_else(|| PyValueError::new_err(format!("side must be 'left' or 'right', got {side:?}")))
-}
-
 #[pymethods]
 impl PySteppedSuit {
     /// `seed` draws the operator's body (segment lengths, each sensor's place and mounting:
@@ -216,10 +212,10 @@ impl PySteppedSuit {
             datagrams.push((encoded(&packet, &self.key), self.boards[k].addr));
         }
         // The pinch boards' loops over the step, their state packets and heartbeats.
-        for h in 0..2 {
+        for (h, intent_m) in finger_intent_m.into_iter().enumerate() {
             for j in 1..=(TICK_US as u64 / LOOP_PERIOD_US) {
                 let t = ((self.step - 1) * TICK_US) as f64 + (j * LOOP_PERIOD_US) as f64;
-                if let Some(s) = self.haptic[h].tick(t, finger_intent_m[h]) {
+                if let Some(s) = self.haptic[h].tick(t, intent_m) {
                     let b = &mut self.boards[7 + h];
                     let packet = b.link.outgoing(Payload::Haptic(s), BOARD_CLOCK.board_us(t)).map_err(value_error)?;
                     datagrams.push((encoded(&packet, &self.key), b.addr));
@@ -251,12 +247,6 @@ impl PySteppedSuit {
         d.set_item("finger_force_n", [0, 1].map(|h| self.haptic[h].device.motor_force_n))?;
         d.set_item("target_base_m", self.pipeline.view.target_base_m)?;
         Ok(d)
-    }
-
-    /// Whether `side`'s arm is engaged.
-    fn engaged(&self, side: &str) -> PyResult<bool> {
-        let k = side_arg(side)?;
-        Ok(self.pipeline.engagement.engaged(Side::BOTH[k]))
     }
 }
 
