@@ -1,0 +1,73 @@
+"""The study (hapsuit.study): operators drawn inside the stated ranges, and two trials through the
+whole chain (operator → SteppedSuit's IMU and pinch packets → live pipeline → MujocoRobot) on the
+stepped clock: each operator is calibrated by the live N/T/F protocol, engages, grips the object
+within the gripper's force limit and places it as the paper's success asks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hapsuit.robots.mujoco_model import GRIPPER
+from hapsuit.study.operators import draw_operator
+from hapsuit.study.study import run_study, summary
+
+
+def test_operators_are_drawn_inside_the_stated_ranges_and_differ():
+    ops = [draw_operator(s) for s in range(1, 31)]
+    for o in ops:
+        assert 0.0 <= o.fitts_a_s <= 0.2 and 0.1 <= o.fitts_b_s_per_bit <= 0.2
+        assert 0.10 <= o.visual_delay_s <= 0.20 and 0.18 <= o.reaction_s <= 0.35
+        assert 2.0 <= o.sigma_depth_m / o.sigma_across_m <= 3.0
+    assert len({o.reaction_s for o in ops}) == 30
+    o = ops[0]
+    # Fitts' law, Shannon form: one bit more (D/W + 1 doubled) costs b.
+    assert o.movement_time_s(0.3, 0.1) - o.movement_time_s(0.1, 0.1) == pytest.approx(o.fitts_b_s_per_bit)
+
+
+@pytest.fixture(scope="module")
+def two_trials():
+    return run_study(2, workers=2)
+
+
+def test_two_trials_go_through_the_whole_chain_and_place_their_objects(two_trials):
+    for r in two_trials:
+        assert r.calibrated, f"seed {r.seed}: the live calibration did not complete"
+        assert 0.0 < r.peak_grip_force_n <= GRIPPER.max_force_n + 1e-9
+        # The paper's success: moved 50 cm, within 5 cm of the target, never dropped.
+        assert r.success and r.drops == 0, r
+        assert r.moved_m >= 0.5 and r.placement_error_m <= 0.05
+        assert 5.0 < r.completion_time_s < r.sim_time_s
+    assert [r.object for r in two_trials] == ["tennis_ball", "small_plastic_bottle"]
+
+
+def test_the_summary_has_table_3s_columns(two_trials):
+    s = summary(two_trials)
+    assert s["engine"] == "mujoco" and s["trials"] == 2
+    assert s["successes"] == sum(r.success for r in two_trials)
+    assert len(s["completion_time_s"]) == s["successes"]
+    assert set(s["per_object"]) == {"tennis_ball", "small_plastic_bottle"}
+    assert np.isclose(s["paper"]["completion_time_mean_s"], 67.4)
+
+
+def test_the_mujoco_world_shows_its_objects_to_the_pipeline_and_the_dashboard():
+    """MujocoRobot.objects() goes through the Python back end adapter into the pipeline's snapshot,
+    and the dashboard's state carries the table and each object's shape where MuJoCo has them."""
+    import os
+
+    from hapsuit import _core
+    from hapsuit.dashboard.scene_state import scene_objects
+    from hapsuit.robot import baxter_urdf_path, read_urdf
+    from hapsuit.robots.mujoco import MujocoRobot
+    from hapsuit.robots.mujoco_model import OBJECTS, TABLE
+
+    robot = MujocoRobot(objects=[("glass", 0.65, -0.60), ("tennis_ball", 0.70, -0.70)])
+    pipe = _core.LivePipeline(read_urdf(baxter_urdf_path()), os.urandom(32), port=0, host="127.0.0.1", robot=robot)
+    objects = pipe.snapshot()["objects"]
+    assert [o["name"] for o in objects] == ["glass", "tennis_ball"] and all(o["held_by"] is None for o in objects)
+    np.testing.assert_allclose(objects[0]["position_m"], [0.65, -0.60, TABLE.top_z_m + OBJECTS["glass"].height_m / 2],
+                               atol=2e-3)
+    state = scene_objects(objects)
+    assert state["table"]["top_z_m"] == TABLE.top_z_m
+    assert [(o["name"], o["shape"]) for o in state["objects"]] == [("glass", "cylinder"), ("tennis_ball", "sphere")]
+    assert scene_objects([]) == {}
