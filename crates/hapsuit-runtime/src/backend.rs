@@ -77,6 +77,12 @@ pub trait RobotBackend: Send {
     fn command_joints(&mut self, side: Side, q_rad: &[f64]) -> Result<(), BackendError>;
     /// A gripper opening target [m].
     fn command_gripper(&mut self, side: Side, opening_m: f64) -> Result<(), BackendError>;
+    /// A gripper opening target [m] with the holding force to squeeze an object with [N] (Baxter's
+    /// gripper takes both; `f64::INFINITY`: its own limit). The default, for a gripper without a
+    /// force setting, commands the opening alone.
+    fn command_gripper_holding(&mut self, side: Side, opening_m: f64, _holding_force_n: f64) -> Result<(), BackendError> {
+        self.command_gripper(side, opening_m)
+    }
     /// Holds one arm (or all, for `None`) still at its measured joints.
     fn hold(&mut self, side: Option<Side>) -> Result<(), BackendError>;
     /// The robot's own emergency stop (Baxter: `/robot/set_super_stop`, which disables the arms;

@@ -55,6 +55,9 @@ pub struct Contact {
 pub struct SimGripper {
     pub params: GripperParams,
     pub command_m: f64,
+    /// The holding force commanded [N] (capped by `max_force_n`): the squeeze at which the drive
+    /// stalls, as Baxter's gripper takes one with its position.
+    pub holding_force_n: f64,
     /// Where the drive is (the opening the fingers would have with nothing between them).
     pub drive_m: f64,
     pub opening_m: f64,
@@ -71,11 +74,19 @@ impl SimGripper {
     /// A gripper fully open, commanded to stay so.
     pub fn new(params: GripperParams) -> Self {
         let o = params.max_opening_m;
-        Self { params, command_m: o, drive_m: o, opening_m: o, opening_rate_m_s: 0.0, force_n: 0.0, contact_force_n: 0.0, effort_filtered_n: 0.0 }
+        Self { params, command_m: o, holding_force_n: params.max_force_n, drive_m: o, opening_m: o, opening_rate_m_s: 0.0, force_n: 0.0, contact_force_n: 0.0, effort_filtered_n: 0.0 }
     }
 
+    /// An opening, at the gripper's largest force.
     pub fn command(&mut self, opening_m: f64) {
+        self.command_holding(opening_m, f64::INFINITY);
+    }
+
+    /// An opening and a holding force [N] (at most `max_force_n`; not finite: that).
+    pub fn command_holding(&mut self, opening_m: f64, holding_force_n: f64) {
         self.command_m = opening_m.clamp(self.params.min_opening_m, self.params.max_opening_m);
+        let max = self.params.max_force_n;
+        self.holding_force_n = if holding_force_n.is_nan() { max } else { holding_force_n.clamp(0.0, max) };
     }
 
     /// Advances by `dt_s` with `contact` between the fingers (or none).
@@ -93,9 +104,9 @@ impl SimGripper {
                 let (ks, ko) = (p.servo_stiffness_n_per_m, c.stiffness_n_per_m);
                 let mut o = (ko * c.width_m + ks * self.drive_m) / (ko + ks);
                 let mut f = ko * (c.width_m - o);
-                if f > p.max_force_n {
-                    // The drive stalls where the force reaches its cap.
-                    f = p.max_force_n;
+                if f > self.holding_force_n {
+                    // The drive stalls where the force reaches the holding force.
+                    f = self.holding_force_n;
                     o = c.width_m - f / ko;
                     self.drive_m = o - f / ks;
                 }
@@ -134,6 +145,23 @@ mod tests {
         assert!((g.contact_force_n - 35.0).abs() < 1e-9, "{}", g.contact_force_n);
         assert!((g.opening_m - (0.07 - 35.0 / 2e5)).abs() < 1e-12);
         assert!(g.opening_rate_m_s.abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_holding_force_stops_the_squeeze_there() {
+        let mut g = SimGripper::new(GripperParams::default());
+        let glass = Contact { width_m: 0.07, stiffness_n_per_m: 2e5 };
+        g.command_holding(0.0, 6.0);
+        settle(&mut g, Some(glass));
+        assert!((g.contact_force_n - 6.0).abs() < 1e-9, "{}", g.contact_force_n);
+        assert!((g.force_n - 6.0).abs() <= 35.0 / 200.0 + 1e-9, "the estimate sees it: {}", g.force_n);
+        // Lowered: the drive backs off at once; raised past the cap: the cap.
+        g.command_holding(0.0, 2.0);
+        g.step(0.01, Some(glass));
+        assert!((g.contact_force_n - 2.0).abs() < 1e-9);
+        g.command_holding(0.0, 100.0);
+        settle(&mut g, Some(glass));
+        assert!((g.contact_force_n - 35.0).abs() < 1e-9);
     }
 
     #[test]

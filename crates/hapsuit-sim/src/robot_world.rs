@@ -103,12 +103,19 @@ impl SimBaxter {
         Ok(self.sides[i].arm.command(q_rad))
     }
 
-    /// A gripper opening command for arm `i` [m], refused while stopped.
+    /// A gripper opening command for arm `i` [m], at the gripper's largest force, refused while
+    /// stopped.
     pub fn command_gripper(&mut self, i: usize, opening_m: f64) -> Result<(), EmergencyStopped> {
+        self.command_gripper_holding(i, opening_m, f64::INFINITY)
+    }
+
+    /// A gripper opening [m] and holding force [N] for arm `i` ([`SimGripper::command_holding`]),
+    /// refused while stopped.
+    pub fn command_gripper_holding(&mut self, i: usize, opening_m: f64, holding_force_n: f64) -> Result<(), EmergencyStopped> {
         if self.stopped {
             return Err(EmergencyStopped);
         }
-        self.sides[i].gripper.command(opening_m);
+        self.sides[i].gripper.command_holding(opening_m, holding_force_n);
         Ok(())
     }
 

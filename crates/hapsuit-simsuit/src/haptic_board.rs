@@ -2,13 +2,14 @@
 //! host's latest set-point to the present on the board's clock (X_g + Ẋ_g·(t − t_sp), so it does
 //! not step between set-points), applies the core's coupling law (eq. 17,
 //! [`hapsuit_core::haptics::coupling_force`], or its one-sided form
-//! [`hapsuit_core::haptics::push_force`] for a set-point in push mode, there through the passivity
-//! controller [`hapsuit_core::haptics::PassivityController`]) with the set-point's gains, and holds
+//! [`hapsuit_core::haptics::push_force`] for a set-point in push mode, its wall started at the
+//! finger ([`hapsuit_core::haptics::PushEntry`]), there through the passivity controller
+//! [`hapsuit_core::haptics::PassivityController`]) with the set-point's gains, and holds
 //! the force on the motor for one period. Reports its state at 100 Hz with the newest four reports' samples.
 
 use std::collections::VecDeque;
 
-use hapsuit_core::haptics::{coupling_force, push_force, CouplingGains, DevicePort, PassivityController};
+use hapsuit_core::haptics::{coupling_force, push_force, CouplingGains, DevicePort, PassivityController, PushEntry};
 use hapsuit_proto::haptic::{FLAG_CURRENT_LIMITED, FLAG_FORCE_LIMITED};
 use hapsuit_proto::{CouplingMode, HapticSample, HapticState, LoopState, Setpoint, Window};
 
@@ -44,11 +45,13 @@ pub struct HapticBoard {
     pub force_n: f64,
     /// The passivity controller on the push-mode force (Ryu and Hannaford).
     pub passivity: PassivityController,
+    /// The push's start at the finger ([`PushEntry`]).
+    pub push_entry: PushEntry,
 }
 
 impl HapticBoard {
     pub fn new(clock: BoardClock, device: SimPinch) -> Self {
-        Self { clock, device, setpoint: None, state: LoopState::Idle, last_measured_m: None, reports: VecDeque::new(), ticks: 0, setpoints_received: 0, force_n: 0.0, passivity: PassivityController::default() }
+        Self { clock, device, setpoint: None, state: LoopState::Idle, last_measured_m: None, reports: VecDeque::new(), ticks: 0, setpoints_received: 0, force_n: 0.0, passivity: PassivityController::default(), push_entry: PushEntry::default() }
     }
 
     /// A set-point from the host (with its packet's sequence number).
@@ -84,10 +87,15 @@ impl HapticBoard {
         let x_m = self.device.measured_m();
         let v_m_s = self.last_measured_m.map_or(0.0, |last| (x_m - last) / period_s);
         self.last_measured_m = Some(x_m);
-        let (force, state) = match self.target(board_us) {
+        let target = self.target(board_us);
+        if !matches!(target, Ok(Some((.., true)))) {
+            self.push_entry.reset();
+        }
+        let (force, state) = match target {
             Ok(Some((x_g, v_g, gains, false))) => (coupling_force(&gains, 1.0, x_m, v_m_s, x_g, v_g), LoopState::Coupling),
             Ok(Some((x_g, v_g, gains, true))) => {
-                let push = push_force(&gains, 1.0, x_m, v_m_s, x_g, v_g);
+                let wall = self.push_entry.wall_m(x_g, x_m);
+                let push = push_force(&gains, 1.0, x_m, v_m_s, wall, v_g);
                 (self.passivity.step(push, v_m_s, period_s), LoopState::Coupling)
             }
             Ok(None) => (0.0, LoopState::Idle),

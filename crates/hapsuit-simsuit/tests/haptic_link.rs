@@ -6,14 +6,15 @@
 //! before the pinch to after the release, so the gripper also closes and opens in free air) and a
 //! free-air pinch with nothing between the fingers. Both directions of the link carry a base
 //! latency, an extra one-way delay and random loss. Measured with the core's haptic evaluation on
-//! the simulator's contact truth: the figures of issue 14 are asserted where they are met, so a
-//! coupling that oscillates, pulls in free air, lags its gripper or gives the finger energy fails.
+//! the simulator's contact truth: the figures of issue 14 are asserted, so a coupling that
+//! oscillates, pulls in free air, lags its gripper, chatters on and off a contact or gives the
+//! finger energy fails.
 
 use std::collections::VecDeque;
 
 use hapsuit_core::haptics::{
-    evaluate, CouplingGains, CouplingMethod, EvalParams, FingerGripperMap, ForceReflection, HapticMetrics, HapticTrace, HostCoupling, PinchDevice,
-    ReflectParams,
+    evaluate, CouplingGains, CouplingMethod, EvalParams, FingerGripperMap, FingerHeard, ForceReflection, HapticMetrics, HapticTrace, HostCoupling,
+    PinchDevice, ReflectParams,
 };
 use hapsuit_proto::{HapticState, Setpoint};
 use hapsuit_runtime::pipeline::live::wire_setpoint;
@@ -135,11 +136,12 @@ fn run(method: CouplingMethod, extra_delay_ms: f64, loss: f64, seed: u64) -> Run
         if t_us % HOST_PERIOD_US == 0 {
             // The host's tick: the gripper as measured, the command, the set-point, the record.
             let (opening, force) = (gripper.opening_m, gripper.force_n);
-            let target = x_f.map(|x| host.gripper_reference_m(x, v_f));
-            if let Some(o) = target {
-                gripper.command(o);
+            let finger = x_f.map(|x_f_m| FingerHeard { x_f_m, v_f_m_s: v_f, force_n: force_heard });
+            if let Some(f) = &finger {
+                let cmd = host.gripper_command(f);
+                gripper.command_holding(cmd.opening_m, cmd.holding_force_n);
             }
-            let c = host.tick(opening, force, HOST_PERIOD_US as f64 * 1e-6, target.and(x_f));
+            let c = host.tick(opening, force, HOST_PERIOD_US as f64 * 1e-6, finger.as_ref());
             down.send(&mut rng, t_us, wire_setpoint(&c, t_us as u64));
             if let Some(x) = x_f {
                 out.t_s.push(t);
@@ -181,27 +183,50 @@ fn assert_free_in_air(label: &str, m: &HapticMetrics) {
     assert!(m.free_reversals_per_s <= 1.0, "{label}: {} sign reversals per second in free motion", m.free_reversals_per_s);
 }
 
+/// Issue 14's figures in contact: from 100 ms after each touch the rendered force follows the
+/// gripper's within 1 N RMS, at a lag within the round trip and the host's tick, and the
+/// passivity observer never sees net energy given to the finger.
+fn assert_feels_the_object(label: &str, m: &HapticMetrics, extra_ms: f64) {
+    assert!(m.contacts == 3, "{label}: {} contacts, not one per object (a contact that chatters on and off)", m.contacts);
+    assert!(m.contact_error_rms_n <= 1.0, "{label}: contact force off the gripper's by {} N RMS", m.contact_error_rms_n);
+    assert!(m.contact_lag_s <= 2.0 * one_way_s(extra_ms) + 0.03, "{label}: lag {} s", m.contact_lag_s);
+    assert!(m.energy_max_j <= 0.0 && m.motor_energy_max_j <= 0.0, "{label}: the finger was given {} J net ({} J by the motor)", m.energy_max_j, m.motor_energy_max_j);
+}
+
 #[test]
 fn force_reflection_feels_right_on_the_link_as_it_is() {
     let r = run(CouplingMethod::Reflect, 0.0, 0.0, 7);
     dump("reflect_0ms", &r);
     let m = measure(&r);
     assert_free_in_air("reflect", &m);
-    // In contact: the gripper's force, within the round trip and the host's tick.
-    assert!(m.contact_error_rms_n <= 1.0, "contact force off the gripper's by {} N RMS", m.contact_error_rms_n);
-    assert!(m.contact_lag_s <= 2.0 * one_way_s(0.0) + 0.03, "lag {} s", m.contact_lag_s);
-    assert!(m.energy_max_j <= 0.0, "the finger was given {} J net", m.energy_max_j);
+    assert_feels_the_object("reflect", &m, 0.0);
 }
 
-/// With 50 and 100 ms more each way and 10 % loss both ways free motion stays free. (The contact
-/// criteria are not met there yet: the finger closes past the object before the touch is known, the
-/// gripper is commanded deep and its force overshoots; see spec/haptics.md, "Measured".)
+/// With 50 and 100 ms more each way and 10 % loss both ways: the same figures, free and in
+/// contact (the finger closes past the object before the touch is known; the board starts the
+/// wall at the finger and the gripper squeezes with the finger's force, so neither is pushed).
 #[test]
-fn force_reflection_stays_free_in_air_through_delay_and_loss() {
+fn force_reflection_feels_right_through_delay_and_loss() {
     for extra_ms in [50.0, 100.0] {
+        for seed in [7, 8] {
+            let r = run(CouplingMethod::Reflect, extra_ms, 0.1, seed);
+            dump(&format!("reflect_{extra_ms}ms_{seed}"), &r);
+            let label = format!("reflect, +{extra_ms} ms, 10 % loss, seed {seed}");
+            let m = measure(&r);
+            assert_free_in_air(&label, &m);
+            assert_feels_the_object(&label, &m, extra_ms);
+        }
+    }
+}
+
+/// The gripper's force stays within the finger's: no spike from a command deep past the object.
+#[test]
+fn the_grippers_force_never_exceeds_what_the_finger_feels_by_much() {
+    for extra_ms in [0.0, 100.0] {
         let r = run(CouplingMethod::Reflect, extra_ms, 0.1, 7);
-        dump(&format!("reflect_{extra_ms}ms"), &r);
-        assert_free_in_air(&format!("reflect, +{extra_ms} ms, 10 % loss"), &measure(&r));
+        let peak_g = r.gripper_force_n.iter().cloned().fold(0.0, f64::max);
+        let peak_f = r.force_n.iter().cloned().fold(0.0, f64::max);
+        assert!(peak_g <= peak_f + 1.0, "+{extra_ms} ms: the gripper's force peaked at {peak_g} N, the finger's at {peak_f} N");
     }
 }
 

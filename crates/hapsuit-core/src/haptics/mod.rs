@@ -26,5 +26,5 @@ pub use evaluate::{evaluate, EvalParams, HapticMetrics, HapticTrace};
 pub use finger_map::FingerGripperMap;
 pub use host::{BoardMode, BoardSetpoint, HostCoupling};
 pub use passivity::{energy_to_finger_j, PassivityController, PassivityObserver};
-pub use reflect::{CouplingMethod, ForceReflection, ReflectParams};
+pub use reflect::{CouplingMethod, FingerHeard, ForceReflection, GripperCommand, PushEntry, ReflectContact, ReflectParams};
 pub use renderer::{HapticOutput, HapticParams, HapticRenderer};

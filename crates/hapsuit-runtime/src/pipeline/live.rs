@@ -16,7 +16,10 @@ use std::net::SocketAddr;
 use std::time::Instant;
 
 use hapsuit_core::arm::{ArmModel, Calibration, Pose, Segment, Side};
-use hapsuit_core::haptics::{BoardMode, BoardSetpoint, CouplingGains, CouplingMethod, FingerGripperMap, ForceReflection, HapticsError, HostCoupling, PinchDevice, ReflectParams};
+use hapsuit_core::haptics::{
+    BoardMode, BoardSetpoint, CouplingGains, CouplingMethod, FingerGripperMap, FingerHeard, ForceReflection, GripperCommand, HapticsError, HostCoupling, PinchDevice,
+    ReflectParams,
+};
 use hapsuit_core::mapping::hand_pose_torso;
 use hapsuit_core::orientation::{build, Method, OrientationError, Params};
 use hapsuit_core::robot::RobotError;
@@ -558,7 +561,7 @@ impl Pipeline {
     }
 
     fn record_tick(&mut self, now_us: i64) -> Result<(), PipelineError> {
-        let gripper_m = [self.gripper_target_m(0), self.gripper_target_m(1)];
+        let gripper_m = [self.gripper_target(0).map(|c| c.opening_m), self.gripper_target(1).map(|c| c.opening_m)];
         let Some(rec) = &mut self.recorder else { return Ok(()) };
         let q: [_; 7] = std::array::from_fn(|k| self.sensors[k].newest.map(|e| e.q_earth_sensor));
         record::sensor_frames(rec, now_us, &q)?;
@@ -652,15 +655,21 @@ impl Pipeline {
         Ok(())
     }
 
-    /// The opening arm `k`'s gripper is commanded to this tick [m]: the operator's finger mapped
-    /// ([`HostCoupling::gripper_reference_m`]), while the arm is engaged, with a pinch device
-    /// reporting (what is commanded is what is recorded). A held arm's gripper keeps its last
-    /// command: a carried object is not dropped.
-    fn gripper_target_m(&self, k: usize) -> Option<f64> {
-        match (self.teleop.engaged(k), self.pinch[k].x_f_m) {
-            (true, Some(x_f)) => Some(self.coupling[k].gripper_reference_m(x_f, self.pinch[k].v_f_m_s)),
+    /// The pinch device of arm `k` as last heard, while the arm is engaged.
+    fn finger_heard(&self, k: usize) -> Option<FingerHeard> {
+        let p = &self.pinch[k];
+        match (self.teleop.engaged(k), p.x_f_m) {
+            (true, Some(x_f_m)) => Some(FingerHeard { x_f_m, v_f_m_s: p.v_f_m_s, force_n: p.force_cmd_n }),
             _ => None,
         }
+    }
+
+    /// What arm `k`'s gripper is commanded this tick, opening and holding force: from the
+    /// operator's finger ([`HostCoupling::gripper_command`]), while the arm is engaged, with a
+    /// pinch device reporting (what is commanded is what is recorded). A held arm's gripper keeps
+    /// its last command: a carried object is not dropped.
+    fn gripper_target(&self, k: usize) -> Option<GripperCommand> {
+        self.finger_heard(k).map(|f| self.coupling[k].gripper_command(&f))
     }
 
     /// Grippers follow the operator's fingers (while engaged); each connected pinch device gets
@@ -668,15 +677,14 @@ impl Pipeline {
     /// or force reflection of the gripper's force).
     fn haptics(&mut self, now_us: i64, dt_s: f64) {
         for (k, side) in Side::BOTH.into_iter().enumerate() {
-            let target_m = self.gripper_target_m(k);
-            if let Some(opening_m) = target_m {
-                if let Err(e) = self.backend.command_gripper(side, opening_m) {
+            let finger = self.finger_heard(k);
+            if let Some(cmd) = self.gripper_target(k) {
+                if let Err(e) = self.backend.command_gripper_holding(side, cmd.opening_m, cmd.holding_force_n) {
                     self.backend_error.get_or_insert_with(|| e.to_string());
                 }
             }
             let m = &self.measured[k];
-            let commanded_from = target_m.and(self.pinch[k].x_f_m);
-            let c = self.coupling[k].tick(m.gripper_opening_m, m.gripper_force_n, dt_s, commanded_from);
+            let c = self.coupling[k].tick(m.gripper_opening_m, m.gripper_force_n, dt_s, finger.as_ref());
             let id = haptic_board(side);
             let Some(board) = self.receiver.board_mut(id) else { continue };
             let Some(map) = board.clock.map() else { continue };
@@ -722,10 +730,10 @@ mod tests {
         p.pinch[1].x_f_m = Some(0.03);
         let refused = p.command(Event::Engage(Side::Right));
         assert!(!refused.ok && refused.message.contains("not in use"), "{refused:?}");
-        assert_eq!(p.gripper_target_m(0), None, "no gripper moves while its arm holds");
+        assert_eq!(p.gripper_target(0), None, "no gripper moves while its arm holds");
         p.teleop.arms[0].mapper.engaged = true;
-        let left = p.gripper_target_m(0).expect("the engaged left arm follows its finger");
-        assert_eq!(left, p.params.finger_map.finger_to_gripper(0.03));
-        assert_eq!(p.gripper_target_m(1), None, "the right arm is not in use");
+        let left = p.gripper_target(0).expect("the engaged left arm follows its finger");
+        assert_eq!(left.opening_m, p.params.finger_map.finger_to_gripper(0.03));
+        assert_eq!(p.gripper_target(1), None, "the right arm is not in use");
     }
 }

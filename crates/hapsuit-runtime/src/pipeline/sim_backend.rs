@@ -82,11 +82,18 @@ impl RobotBackend for SimBackend {
     }
 
     fn command_gripper(&mut self, side: Side, opening_m: f64) -> Result<(), BackendError> {
+        self.command_gripper_holding(side, opening_m, f64::INFINITY)
+    }
+
+    fn command_gripper_holding(&mut self, side: Side, opening_m: f64, holding_force_n: f64) -> Result<(), BackendError> {
         let i = self.index(side)?;
         if !opening_m.is_finite() {
             return Err(BackendError::NotFinite { side, what: "gripper opening".into(), value: opening_m });
         }
-        self.sim.command_gripper(i, opening_m).map_err(|_| BackendError::EmergencyStopped)
+        if holding_force_n.is_nan() {
+            return Err(BackendError::NotFinite { side, what: "gripper holding force".into(), value: holding_force_n });
+        }
+        self.sim.command_gripper_holding(i, opening_m, holding_force_n).map_err(|_| BackendError::EmergencyStopped)
     }
 
     /// The simulated robot's stop ([`SimBaxter::estop`]): it holds and refuses commands.

@@ -89,7 +89,7 @@ pub fn to_json(p: &PipelineParams, session_seed: u32, key_id: &str, ticks_before
                        "gripper_closed_m": f.gripper_closed_m, "gripper_open_m": f.gripper_open_m},
         "haptic_method": p.haptic_method.name(),
         "reflect": {"k_local_n_per_m": p.reflect.k_local_n_per_m, "b_local_n_s_per_m": p.reflect.b_local_n_s_per_m,
-                    "f_max_n": p.reflect.f_max_n, "model_tau_s": p.reflect.model_tau_s, "touch_n": p.reflect.touch_n, "release_n": p.reflect.release_n},
+                    "f_max_n": p.reflect.f_max_n, "hold_n": p.reflect.hold_n, "touch_n": p.reflect.touch_n, "release_n": p.reflect.release_n, "let_go_m": p.reflect.let_go_m, "drift_recovery": p.reflect.drift_recovery},
         "coupling_stiffness_n_per_m": p.coupling_stiffness_n_per_m,
         "coupling_damping_n_s_per_m": p.coupling_damping_n_s_per_m,
         "coupling_force_max_n": p.coupling_force_max_n,
@@ -243,9 +243,11 @@ pub fn from_json(text: &str) -> Result<RecordedRun, String> {
                     k_local_n_per_m: r.f64("k_local_n_per_m")?,
                     b_local_n_s_per_m: r.f64("b_local_n_s_per_m")?,
                     f_max_n: r.f64("f_max_n")?,
-                    model_tau_s: r.f64("model_tau_s")?,
+                    hold_n: r.f64("hold_n")?,
                     touch_n: r.f64("touch_n")?,
                     release_n: r.f64("release_n")?,
+                    let_go_m: r.f64("let_go_m")?,
+                    drift_recovery: r.f64("drift_recovery")?,
                 }
             }
             None => ReflectParams::default(),
