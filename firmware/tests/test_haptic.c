@@ -358,6 +358,21 @@ static void push_mode_only_pushes_and_gives_no_energy(void **state)
     assert_float_equal(e, 0.0f, 1e-9f);
 }
 
+/* A push starts at the finger and follows it out to the set-point's wall (hapsuit_core's
+ * PushEntry test, the same cases). */
+static void push_starts_at_the_finger_and_follows_it_out(void **state)
+{
+    (void)state;
+    haptic_push_entry_t e = {0};
+    assert_float_equal(haptic_push_wall_m(&e, 0.06f, 0.04f), 0.04f, 1e-7f);  /* rendered at the finger */
+    assert_float_equal(haptic_push_wall_m(&e, 0.06f, 0.039f), 0.04f, 1e-7f); /* pressed in: it stays */
+    assert_float_equal(haptic_push_wall_m(&e, 0.06f, 0.05f), 0.05f, 1e-7f);  /* opened: it follows */
+    assert_float_equal(haptic_push_wall_m(&e, 0.06f, 0.065f), 0.06f, 1e-7f); /* no further than the wall */
+    assert_float_equal(haptic_push_wall_m(&e, 0.06f, 0.05f), 0.06f, 1e-7f);  /* then stays there */
+    e = (haptic_push_entry_t){0};
+    assert_float_equal(haptic_push_wall_m(&e, 0.06f, 0.07f), 0.06f, 1e-7f); /* a finger outside */
+}
+
 static void force_sensor_closes_the_loop(void **state)
 {
     (void)state;
@@ -394,6 +409,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(velocity_follows_a_steady_motion),
     cmocka_unit_test(force_sensor_closes_the_loop),
     cmocka_unit_test(push_mode_only_pushes_and_gives_no_energy),
+        cmocka_unit_test(push_starts_at_the_finger_and_follows_it_out),
     cmocka_unit_test(non_passive_gains_are_refused),
 };
 

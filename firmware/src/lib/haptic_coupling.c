@@ -37,3 +37,11 @@ float haptic_passivity_step(float *energy_j, float force_n, float v_f_m_s, float
     *energy_j = e - (force_n - f) * v_f_m_s * period_s;
     return f;
 }
+
+float haptic_push_wall_m(haptic_push_entry_t *e, float x_wall_m, float x_f_m)
+{
+    const float depth = x_wall_m > x_f_m ? x_wall_m - x_f_m : 0.0f;
+    e->offset_m = (e->active && e->offset_m < depth) ? e->offset_m : depth;
+    e->active = true;
+    return x_wall_m - e->offset_m;
+}

@@ -7,6 +7,8 @@
 #ifndef HAPSUIT_HAPTIC_COUPLING_H
 #define HAPSUIT_HAPTIC_COUPLING_H
 
+#include <stdbool.h>
+
 typedef struct {
     float k_h_n_per_m;   /* coupling stiffness K_h */
     float b_h_n_s_per_m; /* coupling damping B_h */
@@ -23,6 +25,15 @@ float haptic_push_force_n(const haptic_coupling_t *c, float x_f_m, float v_f_m_s
  * PassivityController): *energy_j += F v T; while it is positive, damping -alpha v with
  * alpha = E / (T v^2), the push only reduced (never below 0), takes the excess out. */
 float haptic_passivity_step(float *energy_j, float force_n, float v_f_m_s, float period_s);
+/* The start of a push at the finger (hapsuit_core's PushEntry): a set-point wall that arrives
+ * inside the finger (the touch is known a round trip after the finger closed past the object) is
+ * rendered at the finger, and follows the finger out as it opens, back to the set-point's wall. */
+typedef struct {
+    float offset_m; /* how far inside the set-point's wall the rendered one is, >= 0 */
+    bool active;    /* the previous tick rendered a push */
+} haptic_push_entry_t;
+/* The wall to render for the set-point's x_wall_m with the finger at x_f_m. */
+float haptic_push_wall_m(haptic_push_entry_t *e, float x_wall_m, float x_f_m);
 float clampf(float v, float lo, float hi);
 
 #endif

@@ -141,7 +141,7 @@ void haptic_loop_step(haptic_loop_t *l, const haptic_inputs_t *in, haptic_output
     }
     l->last_mode = out->mode;
 
-    haptic_setpoint_t g;
+    haptic_setpoint_t g = {0};
     const uint64_t t_render = in->now_us > l->p.render_delay_us ? in->now_us - l->p.render_delay_us : 0u;
     if (setpoint_queue_sample(&l->setpoints, t_render, l->p.extrapolate_max_us, &g)) {
         out->x_g_m = g.x_g_m;
@@ -150,14 +150,23 @@ void haptic_loop_step(haptic_loop_t *l, const haptic_inputs_t *in, haptic_output
             out->mode = HAPTIC_IDLE;
         }
     }
+    if (out->mode != HAPTIC_RUNNING || !g.push) {
+        l->push_entry = (haptic_push_entry_t){0}; /* the next push starts afresh */
+    }
     if (out->mode != HAPTIC_RUNNING) {
         return; /* motor off: enable low, duty 0, no force */
     }
-    /* push mode: the one-sided law through the passivity controller (spec/haptics.md) */
-    const float f_n = g.push ? haptic_passivity_step(&l->passivity_energy_j,
-                                                     haptic_push_force_n(&g.coupling, l->x_f_m, l->v_f_m_s, g.x_g_m, g.v_g_m_s),
-                                                     l->v_f_m_s, l->p.period_s)
-                             : haptic_coupling_force_n(&g.coupling, l->x_f_m, l->v_f_m_s, g.x_g_m, g.v_g_m_s);
+    /* push mode: the one-sided law from a wall started at the finger, through the passivity
+     * controller (spec/haptics.md) */
+    float f_n;
+    if (g.push) {
+        const float wall_m = haptic_push_wall_m(&l->push_entry, g.x_g_m, l->x_f_m);
+        f_n = haptic_passivity_step(&l->passivity_energy_j,
+                                    haptic_push_force_n(&g.coupling, l->x_f_m, l->v_f_m_s, wall_m, g.v_g_m_s),
+                                    l->v_f_m_s, l->p.period_s);
+    } else {
+        f_n = haptic_coupling_force_n(&g.coupling, l->x_f_m, l->v_f_m_s, g.x_g_m, g.v_g_m_s);
+    }
     float f_motor_n = f_n;
     if (l->p.force_sensor_fitted) {
         /* close the loop on the measured finger force, so the non-back-drivable gearbox follows

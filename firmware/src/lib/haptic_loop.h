@@ -95,6 +95,7 @@ typedef struct {
     uint32_t overcurrent_trips;
     uint32_t refused_not_passive;
     float passivity_energy_j; /* the passivity controller's observed energy on push forces [J] */
+    haptic_push_entry_t push_entry; /* a push's start at the finger */
 } haptic_loop_t;
 
 void haptic_loop_init(haptic_loop_t *l, const haptic_params_t *p);

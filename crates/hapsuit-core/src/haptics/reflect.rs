@@ -20,7 +20,7 @@
 //!   only a round trip after the finger closed past the object, and pushing the finger back out
 //!   would give it energy).
 //! - In contact the gripper is commanded closed with the holding force the finger feels (the
-//!   board's reported force, from `release_n` to keep its fingers on the object, up to `f_max`): its force follows the finger's a gripper response
+//!   board's reported force, from `hold_n` to hold the object, up to `f_max`): its force follows the finger's a gripper response
 //!   later, never more than the finger asks, never a spike from a command deep past the object.
 //! - The contact ends when the finger lets go of the wall (its force at `release_n` or less, the
 //!   finger `let_go_m` outside the board's wall) or nothing is between the gripper's fingers
@@ -72,8 +72,10 @@ pub struct ReflectParams {
     pub b_local_n_s_per_m: f64,
     /// Largest force rendered, and the gripper's largest holding force [N].
     pub f_max_n: f64,
-    /// The gripper's holding force in free air [N]: above `touch_n`, so that closing on an
-    /// object registers the touch (in contact it holds with the finger's force).
+    /// The gripper's least holding force [N]: in free air, above `touch_n`, so that closing on
+    /// an object registers the touch; in contact, so that the object is held even while the
+    /// finger presses less (the finger closed past the object to near where it meant to before the
+    /// touch was known: it feels little, but it grasps).
     pub hold_n: f64,
     /// A contact begins when the gripper's force estimate rises above `touch_n`; it ends when the
     /// finger's force, or the gripper's with its fingers closed past the wall, is `release_n` or
@@ -91,7 +93,7 @@ pub struct ReflectParams {
 
 impl Default for ReflectParams {
     fn default() -> Self {
-        Self { k_local_n_per_m: 4000.0, b_local_n_s_per_m: 1.0, f_max_n: 20.0, hold_n: 2.0, touch_n: 1.5, release_n: 0.8, let_go_m: 0.002, drift_recovery: 0.5 }
+        Self { k_local_n_per_m: 4000.0, b_local_n_s_per_m: 1.0, f_max_n: 20.0, hold_n: 2.5, touch_n: 1.5, release_n: 0.8, let_go_m: 0.002, drift_recovery: 0.5 }
     }
 }
 
@@ -148,13 +150,12 @@ impl ForceReflection {
     }
 
     /// The gripper's command for the finger as heard, through `map`: in contact closed with the
-    /// finger's force as its holding force (from `release_n`, so that its fingers stay on the
-    /// object, up to `f_max`); else the finger shifted by the drift,
+    /// finger's force as its holding force (from `hold_n`, up to `f_max`); else the finger shifted by the drift,
     /// with the light holding force `hold_n`.
     pub fn gripper_command(&self, finger: &FingerHeard, map: &FingerGripperMap) -> GripperCommand {
         let p = &self.params;
         match self.contact {
-            Some(_) => GripperCommand { opening_m: map.gripper_closed_m, holding_force_n: finger.force_n.clamp(p.release_n, p.f_max_n) },
+            Some(_) => GripperCommand { opening_m: map.gripper_closed_m, holding_force_n: finger.force_n.clamp(p.hold_n, p.f_max_n) },
             None => GripperCommand { opening_m: map.finger_to_gripper(finger.x_f_m + self.drift_m), holding_force_n: p.hold_n },
         }
     }
@@ -256,9 +257,9 @@ mod tests {
         // touch was on its way): the wall where the gripper's fingers stopped, the drift 4 mm.
         assert_eq!(r.step(6.0, 0.06, &heard(0.056, 0.0)), Some(0.06));
         assert!((r.drift_m - 0.004).abs() < 1e-12);
-        // The gripper is commanded closed, holding with the finger's force: the least, release_n,
+        // The gripper is commanded closed, holding with the finger's force: the least, hold_n,
         // until it is heard ...
-        assert_eq!(r.gripper_command(&heard(0.055, 0.0), &map()), GripperCommand { opening_m: 0.0, holding_force_n: r.params.release_n });
+        assert_eq!(r.gripper_command(&heard(0.055, 0.0), &map()), GripperCommand { opening_m: 0.0, holding_force_n: hold });
         // ... then with the finger's force, up to f_max; the drift from the board's wall.
         assert_eq!(r.step(6.0, 0.06, &heard(0.054, 8.0)), Some(0.06));
         assert!((r.drift_m - (0.006 - 8.0 / 4000.0)).abs() < 1e-12, "{}", r.drift_m);
