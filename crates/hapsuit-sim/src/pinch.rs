@@ -25,11 +25,18 @@ pub struct HandParams {
     pub damping_per_stiffness_s: f64,
     /// Between the force on the fingers and the change of the grip's impedance [s].
     pub neural_delay_s: f64,
+    /// Once the fingers feel something (a force above `feel_n` [N]) while squeezing, the hand
+    /// closes further until it grips with at least `grip_force_n` [N] (a person grasps with the
+    /// force the task needs, not to a distance), at `grip_rate_m_per_n_s` of intended distance
+    /// per newton short per second [m/(N·s)].
+    pub feel_n: f64,
+    pub grip_force_n: f64,
+    pub grip_rate_m_per_n_s: f64,
 }
 
 impl Default for HandParams {
     fn default() -> Self {
-        Self { mass_kg: 0.010, stiffness_relaxed_n_per_m: 150.0, stiffness_per_newton_per_m: 10.0, damping_per_stiffness_s: 0.01, neural_delay_s: 0.06 }
+        Self { mass_kg: 0.010, stiffness_relaxed_n_per_m: 150.0, stiffness_per_newton_per_m: 10.0, damping_per_stiffness_s: 0.01, neural_delay_s: 0.06, feel_n: 0.05, grip_force_n: 4.0, grip_rate_m_per_n_s: 0.02 }
     }
 }
 
@@ -79,6 +86,9 @@ pub struct SimPinch {
     pub v_f_m_s: f64,
     /// The distance the operator is trying to hold their fingers at [m].
     pub intent_m: f64,
+    /// How much closer than `intent_m` the hand squeezes to grip with `grip_force_n` [m] (≥ 0;
+    /// back to 0 when the intent opens past the fingers).
+    pub grip_offset_m: f64,
     /// The force the motor applied over the last step [N].
     pub motor_force_n: f64,
     /// The force the fingers felt `neural_delay_s` ago: what their impedance answers to now [N].
@@ -90,7 +100,7 @@ pub struct SimPinch {
 
 impl SimPinch {
     pub fn new(params: PinchParams, x_f_m: f64) -> Self {
-        Self { params, x_f_m, v_f_m_s: 0.0, intent_m: x_f_m, motor_force_n: 0.0, felt_delayed_n: 0.0, felt: VecDeque::with_capacity(256), t_s: 0.0 }
+        Self { params, x_f_m, v_f_m_s: 0.0, intent_m: x_f_m, grip_offset_m: 0.0, motor_force_n: 0.0, felt_delayed_n: 0.0, felt: VecDeque::with_capacity(256), t_s: 0.0 }
     }
 
     /// The encoder's reading of the finger distance: quantised to whole counts.
@@ -116,13 +126,23 @@ impl SimPinch {
         while self.felt.front().is_some_and(|&(t, _)| t <= self.t_s - h.neural_delay_s) {
             self.felt_delayed_n = self.felt.pop_front().expect("checked").1;
         }
+        // Grip-force regulation: squeezing (the intent at or inside the fingers) and feeling
+        // something, the hand closes on until its grip is `grip_force_n` (as it felt it, the
+        // neural delay ago); an intent that opens past the fingers lets go.
+        if self.intent_m > self.x_f_m + 1e-3 {
+            self.grip_offset_m = 0.0;
+        } else if self.felt_delayed_n > h.feel_n || self.grip_offset_m > 0.0 {
+            let short_n = h.grip_force_n - self.felt_delayed_n;
+            self.grip_offset_m = (self.grip_offset_m + h.grip_rate_m_per_n_s * short_n * dt_s).max(0.0);
+        }
+        let intent_m = (self.intent_m - self.grip_offset_m).max(d.min_distance_m);
         let k = h.stiffness_n_per_m(self.felt_delayed_n);
         let b = k * h.damping_per_stiffness_s;
         let mass = d.moving_mass_kg + h.mass_kg;
         let n = (dt_s / 1e-5).ceil().max(1.0) as usize;
         let step = dt_s / n as f64;
         for _ in 0..n {
-            let f_hand = k * (self.intent_m - self.x_f_m) - b * self.v_f_m_s;
+            let f_hand = k * (intent_m - self.x_f_m) - b * self.v_f_m_s;
             let a = (f_hand + f_motor - d.damping_n_s_per_m * self.v_f_m_s) / mass;
             self.v_f_m_s += a * step;
             self.x_f_m += self.v_f_m_s * step;
@@ -170,5 +190,32 @@ mod tests {
             d.step(0.001, 4.0);
         }
         assert!((d.x_f_m - (0.02 + 4.0 / 190.0)).abs() < 1e-4, "{}", d.x_f_m);
+    }
+
+    #[test]
+    fn holding_something_the_hand_squeezes_on_to_its_grip_force_and_lets_go_when_it_opens() {
+        let mut d = SimPinch::new(PinchParams::default(), 0.05);
+        // A wall at 5 cm and an intent just inside it: the relaxed grip presses 0.75 N ...
+        d.intent_m = 0.045;
+        let wall = |x: f64| (4000.0 * (0.05 - x)).max(0.0);
+        for _ in 0..3000 {
+            let f = wall(d.x_f_m);
+            d.step(0.001, f);
+        }
+        // ... and the hand, feeling it, closes on until it grips with its grip force.
+        let grip = d.params.hand.grip_force_n;
+        assert!((wall(d.x_f_m) - grip).abs() < 0.2, "{} N", wall(d.x_f_m));
+        assert!(d.grip_offset_m > 0.0);
+        // Opening the intent past the fingers lets go.
+        d.intent_m = 0.08;
+        d.step(0.001, wall(d.x_f_m));
+        assert_eq!(d.grip_offset_m, 0.0);
+        // In free air nothing is felt: the fingers stop at the intent.
+        let mut d = SimPinch::new(PinchParams::default(), 0.08);
+        d.intent_m = 0.04;
+        for _ in 0..2000 {
+            d.step(0.001, 0.0);
+        }
+        assert!((d.x_f_m - 0.04).abs() < 1e-4 && d.grip_offset_m == 0.0, "{}", d.x_f_m);
     }
 }

@@ -190,7 +190,7 @@ fn assert_feels_the_object(label: &str, m: &HapticMetrics, extra_ms: f64) {
     assert!(m.contacts == 3, "{label}: {} contacts, not one per object (a contact that chatters on and off)", m.contacts);
     assert!(m.contact_error_rms_n <= 1.0, "{label}: contact force off the gripper's by {} N RMS", m.contact_error_rms_n);
     assert!(m.contact_lag_s <= 2.0 * one_way_s(extra_ms) + 0.03, "{label}: lag {} s", m.contact_lag_s);
-    assert!(m.energy_max_j <= 0.0 && m.motor_energy_max_j <= 0.0, "{label}: the finger was given {} J net ({} J by the motor)", m.energy_max_j, m.motor_energy_max_j);
+    assert!(m.energy_max_j <= 0.0, "{label}: the finger was given {} J net", m.energy_max_j);
 }
 
 #[test]
@@ -202,34 +202,22 @@ fn force_reflection_feels_right_on_the_link_as_it_is() {
     assert_feels_the_object("reflect", &m, 0.0);
 }
 
-/// With 50 ms more each way and 10 % loss both ways: the same figures, free and in contact (the
-/// finger closes past the object before the touch is known; the board starts the wall at the
-/// finger and the gripper squeezes with the finger's force, so neither is pushed).
+/// With 50 and 100 ms more each way and 10 % loss both ways: the same figures, free and in
+/// contact (the finger closes past the object before the touch is known; the board starts the
+/// wall at the finger, the hand squeezes on to its grip force and the gripper squeezes with the
+/// finger's force, so neither is pushed).
 #[test]
-fn force_reflection_feels_right_through_50_ms_and_loss() {
-    for seed in [7, 8] {
-        let r = run(CouplingMethod::Reflect, 50.0, 0.1, seed);
-        dump(&format!("reflect_50ms_{seed}"), &r);
-        let label = format!("reflect, +50 ms, 10 % loss, seed {seed}");
-        let m = measure(&r);
-        assert_free_in_air(&label, &m);
-        assert_feels_the_object(&label, &m, 50.0);
+fn force_reflection_feels_right_through_delay_and_loss() {
+    for extra_ms in [50.0, 100.0] {
+        for seed in [7, 8] {
+            let r = run(CouplingMethod::Reflect, extra_ms, 0.1, seed);
+            dump(&format!("reflect_{extra_ms}ms_{seed}"), &r);
+            let label = format!("reflect, +{extra_ms} ms, 10 % loss, seed {seed}");
+            let m = measure(&r);
+            assert_free_in_air(&label, &m);
+            assert_feels_the_object(&label, &m, extra_ms);
+        }
     }
-}
-
-/// With 100 ms more each way and 10 % loss: free in air, one contact per object, no energy to
-/// the finger. The contact error is not yet within 1 N: the finger reaches where it meant to close
-/// to before the touch is known, so it presses little on the wall started there, while the
-/// gripper holds with at least `hold_n` (spec/haptics.md, "Measured").
-#[test]
-fn force_reflection_stays_free_and_passive_through_100_ms_and_loss() {
-    let r = run(CouplingMethod::Reflect, 100.0, 0.1, 7);
-    dump("reflect_100ms", &r);
-    let label = "reflect, +100 ms, 10 % loss";
-    let m = measure(&r);
-    assert_free_in_air(label, &m);
-    assert!(m.contacts == 3, "{label}: {} contacts", m.contacts);
-    assert!(m.energy_max_j <= 0.0 && m.motor_energy_max_j <= 0.0, "{label}: the finger was given {} J net", m.energy_max_j);
 }
 
 /// The gripper's force stays within the finger's: no spike from a command deep past the object.

@@ -655,21 +655,18 @@ impl Pipeline {
         Ok(())
     }
 
-    /// The pinch device of arm `k` as last heard, while the arm is engaged.
+    /// The pinch device of arm `k` as last heard.
     fn finger_heard(&self, k: usize) -> Option<FingerHeard> {
         let p = &self.pinch[k];
-        match (self.teleop.engaged(k), p.x_f_m) {
-            (true, Some(x_f_m)) => Some(FingerHeard { x_f_m, v_f_m_s: p.v_f_m_s, force_n: p.force_cmd_n }),
-            _ => None,
-        }
+        p.x_f_m.map(|x_f_m| FingerHeard { x_f_m, v_f_m_s: p.v_f_m_s, force_n: p.force_cmd_n })
     }
 
     /// What arm `k`'s gripper is commanded this tick, opening and holding force: from the
     /// operator's finger ([`HostCoupling::gripper_command`]), while the arm is engaged, with a
     /// pinch device reporting (what is commanded is what is recorded). A held arm's gripper keeps
-    /// its last command: a carried object is not dropped.
+    /// its last command: a carried object is not dropped (and the finger keeps feeling it).
     fn gripper_target(&self, k: usize) -> Option<GripperCommand> {
-        self.finger_heard(k).map(|f| self.coupling[k].gripper_command(&f))
+        self.finger_heard(k).filter(|_| self.teleop.engaged(k)).map(|f| self.coupling[k].gripper_command(&f))
     }
 
     /// Grippers follow the operator's fingers (while engaged); each connected pinch device gets
