@@ -159,6 +159,7 @@ static void rig_init(rig_t *r, const haptic_params_t *p)
 /* Runs the loop at 1 kHz for ms milliseconds with the finger at x_f_m, set-points every 10 ms
  * when send is true (gripper at x_g_m). */
 static bool g_couple = true;
+static bool g_push = false;
 
 static void rig_run(rig_t *r, uint32_t ms, float x_f_m, float x_g_m, bool send)
 {
@@ -167,6 +168,7 @@ static void rig_run(rig_t *r, uint32_t ms, float x_f_m, float x_g_m, bool send)
         if (send && r->in.now_us % 10000u == 0u) {
             haptic_setpoint_t s = sp(r->in.now_us, x_g_m, 0.0f);
             s.couple = g_couple;
+            s.push = g_push;
             haptic_loop_on_setpoint(&r->loop, &s, r->in.now_us);
         }
         r->in.encoder_counts = (int32_t)lroundf((x_f_m - r->loop.p.x_f_at_zero_m) * r->loop.p.counts_per_m);
@@ -373,6 +375,35 @@ static void push_starts_at_the_finger_and_follows_it_out(void **state)
     assert_float_equal(haptic_push_wall_m(&e, 0.06f, 0.07f), 0.06f, 1e-7f); /* a finger outside */
 }
 
+/* The loop in push mode: a wall that arrives 5 mm inside the finger is rendered at the finger
+ * (no push), pressing 1 mm further in pushes K_h * 1 mm, and a free set-point starts it afresh. */
+static void push_mode_starts_the_wall_at_the_finger(void **state)
+{
+    (void)state;
+    rig_t r;
+    rig_init(&r, &HAPTIC_PARAMS_DEFAULT);
+    g_push = true;
+    rig_run(&r, 100u, 0.030f, 0.035f, true);
+    assert_int_equal(r.out.mode, HAPTIC_RUNNING);
+    assert_float_equal(r.out.force_cmd_n, 0.0f, 1e-4f);
+    rig_run(&r, 100u, 0.029f, 0.035f, true);
+    const float k = K200.k_h_n_per_m;
+    const float count_m = 1.0f / HAPTIC_PARAMS_DEFAULT.counts_per_m;
+    const float wall_m = 0.035f - r.loop.push_entry.offset_m; /* where the finger was, 3 cm */
+    assert_float_equal(wall_m, 0.030f, count_m);
+    assert_float_equal(r.out.force_cmd_n, k * (wall_m - r.out.x_f_m), 1e-4f);
+    assert_true(r.out.force_cmd_n > 0.5f * k * 0.001f);
+    /* free set-points, then a push again: started afresh at the finger */
+    g_push = false;
+    g_couple = false;
+    rig_run(&r, 30u, 0.029f, 0.035f, true);
+    g_couple = true;
+    g_push = true;
+    rig_run(&r, 100u, 0.029f, 0.035f, true);
+    assert_float_equal(r.out.force_cmd_n, 0.0f, 1e-4f);
+    g_push = false;
+}
+
 static void force_sensor_closes_the_loop(void **state)
 {
     (void)state;
@@ -410,6 +441,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(force_sensor_closes_the_loop),
     cmocka_unit_test(push_mode_only_pushes_and_gives_no_energy),
         cmocka_unit_test(push_starts_at_the_finger_and_follows_it_out),
+        cmocka_unit_test(push_mode_starts_the_wall_at_the_finger),
     cmocka_unit_test(non_passive_gains_are_refused),
 };
 
