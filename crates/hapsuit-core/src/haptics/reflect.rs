@@ -20,13 +20,13 @@
 //!   only a round trip after the finger closed past the object, and pushing the finger back out
 //!   would give it energy).
 //! - In contact the gripper is commanded closed with the holding force the finger feels (the
-//!   board's reported force, from `hold_n` to hold the object, up to `f_max`): its force follows the finger's a gripper response
-//!   later, never more than the finger asks, never a spike from a command deep past the object.
+//!   board's reported force, from `hold_n` to hold the object, up to `f_max`): its force follows
+//!   the finger's a gripper response later, never a spike from a command deep past the object.
 //! - The contact ends when the finger lets go of the wall (its force at `release_n` or less, the
 //!   finger `let_go_m` outside the board's wall) or nothing is between the gripper's fingers
-//!   (their force at `release_n` or less, closed `let_go_m` past the wall). The finger may then stand closer than the object by the depth it had when the
-//!   contact became known (the drift, [`ForceReflection::drift_m`], as the board sees it); the
-//!   gripper follows the finger shifted by that drift, which each opening step of the finger takes
+//!   (their force at `release_n` or less, closed `let_go_m` past the wall). The finger may then
+//!   stand closer than the object by the depth it had when the contact became known (the drift,
+//!   [`ForceReflection::drift_m`], as the board sees it); the gripper follows the finger shifted by that drift, which each opening step of the finger takes
 //!   back by `drift_recovery` of it, so the gripper opens off the object as soon as the finger
 //!   opens off the wall, and is back with the finger once it opened by drift / drift_recovery.
 //!
@@ -150,8 +150,8 @@ impl ForceReflection {
     }
 
     /// The gripper's command for the finger as heard, through `map`: in contact closed with the
-    /// finger's force as its holding force (from `hold_n`, up to `f_max`); else the finger shifted by the drift,
-    /// with the light holding force `hold_n`.
+    /// finger's force as its holding force (from `hold_n`, up to `f_max`); else the finger shifted
+    /// by the drift, with the light holding force `hold_n`.
     pub fn gripper_command(&self, finger: &FingerHeard, map: &FingerGripperMap) -> GripperCommand {
         let p = &self.params;
         match self.contact {
