@@ -239,15 +239,19 @@ pub fn from_json(text: &str) -> Result<RecordedRun, String> {
         reflect: match root.v.get("reflect") {
             Some(_) => {
                 let r = root.get("reflect")?;
+                // Recordings from before the gripper's holding force (a moving wall,
+                // `model_tau_s`) have none of its settings: the defaults.
+                let d = ReflectParams::default();
+                let since_hold = |key: &str, default: f64| if r.v.get("model_tau_s").is_some() { Ok(default) } else { r.f64(key) };
                 ReflectParams {
                     k_local_n_per_m: r.f64("k_local_n_per_m")?,
                     b_local_n_s_per_m: r.f64("b_local_n_s_per_m")?,
                     f_max_n: r.f64("f_max_n")?,
-                    hold_n: r.f64("hold_n")?,
+                    hold_n: since_hold("hold_n", d.hold_n)?,
                     touch_n: r.f64("touch_n")?,
                     release_n: r.f64("release_n")?,
-                    let_go_m: r.f64("let_go_m")?,
-                    drift_recovery: r.f64("drift_recovery")?,
+                    let_go_m: since_hold("let_go_m", d.let_go_m)?,
+                    drift_recovery: since_hold("drift_recovery", d.drift_recovery)?,
                 }
             }
             None => ReflectParams::default(),
@@ -294,6 +298,9 @@ mod tests {
         p.engage_after_calibration = true;
         p.finger_map = FingerGripperMap::new(0.02, 0.1, 0.001, 0.09).unwrap();
         p.coupling_stiffness_n_per_m = 1500.5;
+        p.reflect.hold_n = 3.25;
+        p.reflect.let_go_m = 0.003;
+        p.reflect.drift_recovery = 0.75;
         let key = SuitKey::from_bytes([9; 32]);
         let text = to_json(&p, 0xDEAD_BEEF, &key_id(&key), 0, 0);
         let back = from_json(&text).unwrap();
@@ -316,5 +323,19 @@ mod tests {
         let broken = text.replace(FORMAT, "hapsuit-run/0");
         assert!(from_json(&broken).unwrap_err().starts_with("field format: expected \"hapsuit-run/1\""));
         assert!(from_json("{").unwrap_err().starts_with("not JSON"));
+    }
+
+    #[test]
+    fn a_recording_from_before_the_holding_force_reads_its_settings_as_the_defaults() {
+        let p = PipelineParams::new([arm(Side::Left, 0.0), arm(Side::Right, 0.0)], -0.25);
+        let mut v: Value = serde_json::from_str(&to_json(&p, 1, "00", 0, 0)).unwrap();
+        let r = v["reflect"].as_object_mut().unwrap();
+        for key in ["hold_n", "let_go_m", "drift_recovery"] {
+            r.remove(key);
+        }
+        r.insert("model_tau_s".into(), 0.05.into());
+        assert_eq!(from_json(&v.to_string()).unwrap().params.reflect, ReflectParams::default());
+        v["reflect"].as_object_mut().unwrap().remove("model_tau_s");
+        assert_eq!(from_json(&v.to_string()).unwrap_err(), "field reflect.hold_n: missing");
     }
 }
