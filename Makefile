@@ -131,6 +131,12 @@ test-firmware: firmware install
 	@$(call APT_ENSURE,$(FW_TEST_PKGS))
 	@$(MAKE) -s --no-print-directory -C firmware test qemu-smoke interop INTEROP_PY=$(PY)
 
+# --- every operator: hapsuit demo for 30 seeds and the README's live commands 10 x 2 (issue 21) ---
+# About 40 min on the x3 clock; SOAK_ARGS="--seeds 5 --readme-runs 2" for a shorter one.
+.PHONY: soak-demo
+soak-demo: install
+	$(VENV)/bin/python bench/soak_demo.py $(SOAK_ARGS)
+
 # --- orientation: hapsuit's filter against the paper's, time per update (issue 8) ---
 .PHONY: bench-hapsuit-filter
 bench: bench-hapsuit-filter

@@ -22,6 +22,7 @@ ACCEL = {"g2": 0, "g4": 1, "g8": 2, "g16": 3}
 MAG = {"bits14": 0, "bits16": 1}
 LOOP = {"idle": 0, "coupling": 1, "watchdog": 2, "fault": 3}
 MODE = {"free": 0, "couple": 1}
+STEP = {"idle": 0, "warm_up": 1, "pose_n": 2, "pose_t": 3, "pose_f": 4, "press_clutch": 5, "teleoperate": 6, "wait": 7}
 
 
 class VectorError(Exception):
@@ -113,6 +114,8 @@ def payload_init(p, w):
                                f"{code(ACCEL, p, 'accel_range', w)}, {code(MAG, p, 'mag_resolution', w)}, "
                                f"{num(p, 'dlpf_cfg', w)}, {num(p, 'window', w)}, {num(p, 'haptic_report_hz', w)}, "
                                f"{num(p, 'heartbeat_interval_ms', w)}}}")
+    if kind == "prompt":
+        return "WIRE_PROMPT", (f".prompt = {{{code(STEP, p, 'step', w)}, {num(p, 'attempt', w)}, {num(p, 'sides', w)}}}")
     raise VectorError(f"{w}: unknown payload kind {kind!r}")
 
 

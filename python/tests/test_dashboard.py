@@ -95,7 +95,7 @@ def test_sensors_are_drawn_midway_along_their_segments():
 @pytest.fixture
 def source(tmp_path):
     pipe = _core.LivePipeline(read_urdf(baxter_urdf_path()), bytes(32), port=0, clock_scale=10.0, host="127.0.0.1",
-                              lengths_m=[0.31, 0.27, 0.19, 0.4], warm_up_s=60.0)
+                              lengths_m=[0.31, 0.27, 0.19, 0.4])
     pipe.start(30.0)
     yield LiveSource(pipe, record_dir=tmp_path / "rec", calibration_dir=tmp_path / "cal")
     pipe.stop()

@@ -29,7 +29,7 @@ from quaternion_check import quat_mul, rotate
 
 from hapsuit import _core, pairing
 from hapsuit.cli import main
-from hapsuit.commands.demo import SIM_WARM_UP_S, scene_objects
+from hapsuit.commands.demo import scene_objects
 from hapsuit.live_out.foxglove import FoxgloveLive, channel_types
 from hapsuit.live_out.lsl import STREAMS, LslOutlets
 from hapsuit.live_out.publisher import SnapshotPublisher
@@ -140,7 +140,7 @@ def live(tmp_path_factory) -> dict:
     scene = assets_dir() / "scenes" / "pick_place.toml"
     urdf = read_urdf(baxter_urdf_path())
     pipe = _core.LivePipeline(urdf, KEY, port=0, clock_scale=5.0, objects=scene_objects(scene),
-                              lengths_m=_core.sim_suit_subject_lengths(1), host="127.0.0.1", warm_up_s=SIM_WARM_UP_S)
+                              lengths_m=_core.sim_suit_subject_lengths(1), host="127.0.0.1")
     pipe.record(work / "live.mcap")
     # The operator's calibration, made by the same simulated subject (seed 1) on a stepped clock and
     # loaded once the boards are heard (as a user loads a saved one), then engaged: the arms are

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import subprocess
 import sys
 import textwrap
@@ -20,7 +21,7 @@ import pytest
 from hapsuit import _core, pairing
 from hapsuit.arms import task_window
 from hapsuit.cli import main
-from hapsuit.commands.demo import SIM_WARM_UP_S, scene_objects
+from hapsuit.commands.demo import scene_objects
 from hapsuit.recording import read_info, read_messages
 from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
 
@@ -61,7 +62,7 @@ def test_a_live_udp_run_replays_to_the_same_estimates(work, capsys):
     scene = assets_dir() / "scenes" / "pick_place.toml"
     urdf = read_urdf(baxter_urdf_path())
     pipe = _core.LivePipeline(urdf, KEY, port=0, clock_scale=5.0, objects=scene_objects(scene),
-                              lengths_m=_core.sim_suit_subject_lengths(1), host="127.0.0.1", warm_up_s=SIM_WARM_UP_S)
+                              lengths_m=_core.sim_suit_subject_lengths(1), host="127.0.0.1")
     pipe.record(work / "live.mcap")
     pipe.start(None)
     try:
@@ -104,7 +105,7 @@ KILLED = textwrap.dedent("""
     from hapsuit import _core
     from hapsuit.robot import baxter_urdf_path, read_urdf
     def on_tick(tick, ticks):
-        if tick == 4200:  # during the task, past the calibration
+        if tick == 4000:  # during the task, past the calibration (at 35 s)
             os.kill(os.getpid(), signal.SIGKILL)
     _core.record_stepped_run({path!r}, bytes(range(32)), read_urdf(baxter_urdf_path()), seed=5, task_s=8.0,
                              on_tick=on_tick)
@@ -120,7 +121,7 @@ def test_a_killed_run_replays_up_to_its_last_chunk(work, capsys):
     rc, r = _replay_json(part, work, capsys=capsys)
     assert rc == 0 and not r["complete"]
     assert "killed.mcap.part: cut short" in r["note"] and "last flushed chunk" in r["note"]
-    assert 3_000 < r["ticks"] < 4_200
+    assert 3_400 < r["ticks"] < 4_000
     _assert_same(r)
     rc = main(["replay", str(part), "--key", str(work / "suit.key")])
     out = capsys.readouterr().out
@@ -130,7 +131,8 @@ def test_a_killed_run_replays_up_to_its_last_chunk(work, capsys):
 def test_export_makes_a_session_that_process_reads(stepped, work, capsys):
     session = work / "session"
     assert main(["export", str(stepped), "--session", str(session)]) == 0
-    assert "phases: warmup 25.0 s, N 1.0 s, T 1.0 s, F 1.0 s, task" in capsys.readouterr().out.replace("\n", " ")
+    # The warm-up lasts until the magnetometers are calibrated; each pose's window is 1 s.
+    assert re.search(r"phases: warmup \d+\.\d s, N 1\.0 s, T 1\.0 s, F 1\.0 s, task", capsys.readouterr().out.replace("\n", " "))
     assert sorted(p.name for p in session.iterdir()) == ["arms.csv", "calibration.json", "imu.csv", "session.toml"]
     start, end = task_window(session)
     for args, name in (([], "poses"), (["--calibration", str(session / "calibration.json")], "live calibration")):
@@ -176,7 +178,8 @@ def test_bad_files_and_keys_are_named(work, stepped, capsys):
     msg = error("replay", str(stepped), "--key", str(other))
     assert "stepped.mcap: recorded with the suit key whose id is" in msg and "--suit NAME or --key FILE" in msg
     assert "must end in .mcap" in error("replay", str(stepped), *key, "--out", str(work / "out.bag"))
-    assert "would overwrite the recording replayed" in error("replay", str(stepped), *key, "--out", str(stepped))
+    overwrite = error("replay", str(stepped), *key, "--out", str(stepped))
+    assert "would overwrite the recording" in overwrite and "replayed" in overwrite, overwrite
     assert stepped.exists()
     assert not (work / "s2").exists()
 
@@ -187,9 +190,11 @@ def test_the_recording_lists_what_a_replay_needs(stepped):
                   "/robot_description", "/imu/torso", "/imu/torso/mag", "/imu/torso/device", "/human/left/wrist",
                   "/robot/left/joint_states", "/robot/left/gripper", "/robot/left/command"):
         assert topic in info.topics, topic
-    assert info.topics["/hapsuit/tick"] == ("hapsuit_msgs/Tick", 4798)
-    # engage left and right, estop on, estop off, engage left and right, and the calibration start.
-    assert info.topics["/hapsuit/events"] == ("std_msgs/String", 7)
+    assert info.topics["/hapsuit/tick"] == ("hapsuit_msgs/Tick", 4704)
+    # The calibration start, estop on, estop off (the operator's clutch presses are the pinch
+    # boards' heartbeats, among the raw packets); what the operator was prompted for.
+    assert info.topics["/hapsuit/events"] == ("std_msgs/String", 3)
+    assert info.topics["/hapsuit/prompts"][0] == "std_msgs/String"
     params = json.loads(next(read_messages(stepped, topics=["/hapsuit/params"], decode=True)).decoded.data)
     assert params["format"] == "hapsuit-run/1" and params["method"] == "hapsuit"
     assert KEY.hex() not in json.dumps(params)

@@ -16,7 +16,6 @@ import numpy as np
 from ros_harness import backend_for, fields, ros, wait_until  # noqa: F401 - ros is a fixture
 
 from hapsuit import _core
-from hapsuit.commands.demo import SIM_WARM_UP_S
 from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
 from hapsuit.ros import topics
 from hapsuit.ros.live import LiveBridge
@@ -34,7 +33,7 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
     key = os.urandom(32)
     urdf = read_urdf(baxter_urdf_path())
     with backend_for(ros, speed_ratio=1.0, gripper_stroke_m=GRIPPER_STROKE_M) as robot:
-        pipe = _core.LivePipeline(urdf, key, port=0, host="127.0.0.1", robot=robot, warm_up_s=SIM_WARM_UP_S,
+        pipe = _core.LivePipeline(urdf, key, port=0, host="127.0.0.1", robot=robot,
                                   lengths_m=_core.sim_suit_subject_lengths(SEED))
         suit_report = {}
         suit = threading.Thread(target=lambda: suit_report.update(_core.sim_suit(
@@ -76,7 +75,7 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
         final = pipe.snapshot()
         ros.stop(sim)
         objects_line = [line for line in sim.stdout.read().splitlines() if line.startswith("objects: ")]
-    assert suit_report["clutch_press_s"], suit_report
+    assert suit_report["clutch_presses_s"], suit_report
     n, p50, p99, _ = final["latency_us"]["arrival_to_command"]
     print(f"datagram arrival to JointCommand handed to the ROS side: p50 {p50} µs, p99 {p99} µs ({n} commands)")
 

@@ -14,7 +14,7 @@ import threading
 from pathlib import Path
 
 from hapsuit import _core
-from hapsuit.commands.demo import SIM_WARM_UP_S, scene_objects
+from hapsuit.commands.demo import scene_objects
 from hapsuit.dashboard import Dashboard
 from hapsuit.dashboard.live_source import LiveSource
 from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
@@ -28,7 +28,7 @@ def main(out: Path, clock_scale: float, max_pose_misfit_deg: float | None) -> No
     scene = assets_dir() / "scenes" / "pick_place.toml"
     pipe = _core.LivePipeline(urdf, key, port=0, clock_scale=clock_scale, objects=scene_objects(scene),
                               lengths_m=_core.sim_suit_subject_lengths(SEED), host="127.0.0.1",
-                              warm_up_s=SIM_WARM_UP_S, max_pose_misfit_deg=max_pose_misfit_deg)
+                              max_pose_misfit_deg=max_pose_misfit_deg)
     dash = Dashboard(LiveSource(pipe, record_dir=out / "recordings", calibration_dir=out / "calibrations"), port=0,
                      viewers=True)
     handle = dash.start_in_thread()

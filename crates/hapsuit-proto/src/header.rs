@@ -20,10 +20,11 @@ pub enum PacketKind {
     Ping = 0x82,
     Setpoint = 0x83,
     Config = 0x84,
+    Prompt = 0x85,
 }
 
 impl PacketKind {
-    pub const ALL: [PacketKind; 9] = [
+    pub const ALL: [PacketKind; 10] = [
         PacketKind::Hello,
         PacketKind::Heartbeat,
         PacketKind::Pong,
@@ -33,6 +34,7 @@ impl PacketKind {
         PacketKind::Ping,
         PacketKind::Setpoint,
         PacketKind::Config,
+        PacketKind::Prompt,
     ];
 
     pub fn from_byte(byte: u8) -> Option<Self> {

@@ -30,7 +30,7 @@ pub mod replay;
 pub mod window;
 mod wire_enum;
 
-pub use control::{Capabilities, Config, FirmwareVersion, Heartbeat, Hello, Ping, Pong, Welcome};
+pub use control::{Capabilities, Config, FirmwareVersion, Heartbeat, Hello, Ping, Pong, Prompt, PromptStep, Welcome};
 pub use error::{EncodeError, ErrorKind, ProtoError};
 pub use haptic::{CouplingMode, HapticSample, HapticState, LoopState, Setpoint};
 pub use header::{Header, PacketKind, HEADER_LEN, MAGIC, VERSION};

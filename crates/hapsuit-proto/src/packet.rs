@@ -1,7 +1,7 @@
 //! Whole packets: header, payload and tag; [`encode`] and [`decode`] (spec/protocol.md, "Packet").
 
 use crate::bytes::{Reader, Writer};
-use crate::control::{self, Config, Heartbeat, Hello, Ping, Pong, Welcome};
+use crate::control::{self, Config, Heartbeat, Hello, Ping, Pong, Prompt, Welcome};
 use crate::error::{EncodeError, Invalid, ProtoError};
 use crate::haptic::{self, HapticState, Setpoint};
 use crate::header::{Header, PacketKind, HEADER_LEN, MAGIC, VERSION};
@@ -27,6 +27,7 @@ pub enum Payload {
     Ping(Ping),
     Setpoint(Setpoint),
     Config(Config),
+    Prompt(Prompt),
 }
 
 impl Payload {
@@ -41,6 +42,7 @@ impl Payload {
             Payload::Ping(_) => PacketKind::Ping,
             Payload::Setpoint(_) => PacketKind::Setpoint,
             Payload::Config(_) => PacketKind::Config,
+            Payload::Prompt(_) => PacketKind::Prompt,
         }
     }
 
@@ -53,6 +55,7 @@ impl Payload {
             Payload::Welcome(p) => p.validate(),
             Payload::Setpoint(p) => p.validate(),
             Payload::Config(p) => p.validate(),
+            Payload::Prompt(p) => p.validate(),
             Payload::Pong(_) | Payload::Ping(_) => Ok(()),
         }
     }
@@ -68,6 +71,7 @@ impl Payload {
             Payload::Ping(p) => p.write(w),
             Payload::Setpoint(p) => p.write(w),
             Payload::Config(p) => p.write(w),
+            Payload::Prompt(p) => p.write(w),
         }
     }
 
@@ -90,6 +94,7 @@ impl Payload {
                 fixed(haptic::SETPOINT_LEN).and_then(|_| Setpoint::read(&mut r).map(Payload::Setpoint))
             }
             PacketKind::Config => fixed(control::CONFIG_LEN).and_then(|_| Config::read(&mut r).map(Payload::Config)),
+            PacketKind::Prompt => fixed(control::PROMPT_LEN).and_then(|_| Prompt::read(&mut r).map(Payload::Prompt)),
         }?;
         r.finish()?;
         Ok(p)

@@ -54,7 +54,7 @@ fn haptic() -> impl Strategy<Value = Payload> {
 
 fn control() -> impl Strategy<Value = Payload> {
     prop_oneof![
-        (any::<u64>(), any::<(u8, u8, u16)>(), 0u32..32).prop_map(|(board_nonce, (major, minor, patch), caps)| Payload::Hello(Hello { board_nonce, firmware: FirmwareVersion { major, minor, patch }, capabilities: Capabilities(caps) })),
+        (any::<u64>(), any::<(u8, u8, u16)>(), 0u32..64).prop_map(|(board_nonce, (major, minor, patch), caps)| Payload::Hello(Hello { board_nonce, firmware: FirmwareVersion { major, minor, patch }, capabilities: Capabilities(caps) })),
         (any::<u64>(), 1u16..1000, 1u16..1000).prop_map(|(board_nonce, hb, extra)| Payload::Welcome(Welcome { board_nonce, heartbeat_interval_ms: hb, link_timeout_ms: hb + extra })),
         (any::<u16>(), 0u8..2, 0u8..16, any::<u16>(), any::<u16>(), any::<u32>()).prop_map(|(battery_mv, inputs, status, rx_ok, rx_rejected, config_seq)| Payload::Heartbeat(Heartbeat { battery_mv, inputs, status, rx_ok, rx_rejected, config_seq })),
         any::<u32>().prop_map(|ping_id| Payload::Ping(Ping { ping_id })),
@@ -67,6 +67,7 @@ fn control() -> impl Strategy<Value = Payload> {
             imu_rate_hz, gyro_range: GyroRange::from_code(g).unwrap(), accel_range: AccelRange::from_code(a).unwrap(),
             mag_resolution: MagResolution::from_code(m).unwrap(), dlpf_cfg, window, haptic_report_hz, heartbeat_interval_ms,
         })),
+        (0u8..8, any::<u8>(), 0u8..4).prop_map(|(step, attempt, sides)| Payload::Prompt(Prompt { step: PromptStep::from_code(step).unwrap(), attempt, sides })),
     ]
 }
 

@@ -126,6 +126,7 @@ fn good_packets() -> Vec<(&'static str, &'static str, Packet)> {
         ("haptic_state", "pinch device coupling at 998 Hz, following set-point seq 4321; force sensor fitted", Packet { header: header(8, 300, 2_005_100), payload: Payload::Haptic(haptic) }),
         ("setpoint", "X_g = 38 mm closing at 12.5 mm/s from board time 2.01 s; K = 800 N/m, B = 2.5 N·s/m, 6 N limit", Packet { header: header(8, 4321, 1_700_000_000_200_000), payload: Payload::Setpoint(setpoint) }),
         ("config_wide", "100 Hz, ±2000 °/s, ±16 g, 16-bit mag, DLPF 3, window 4, haptic 200 Hz, heartbeat 200 ms", Packet { header: header(4, 3, 1_700_000_000_300_000), payload: Payload::Config(config) }),
+        ("prompt_t_pose_retry", "the operator is asked for the T-pose again (attempt 2), both arms", Packet { header: header(17, 5, 1_700_000_000_400_000), payload: Payload::Prompt(Prompt { step: PromptStep::PoseT, attempt: 2, sides: 0x03 }) }),
     ]
 }
 

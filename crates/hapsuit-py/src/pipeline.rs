@@ -14,7 +14,6 @@ use hapsuit_proto::SuitKey;
 use hapsuit_runtime::clock::Clock;
 use hapsuit_runtime::pipeline::body::solve_arm;
 use hapsuit_runtime::pipeline::boards::suit_boards;
-use hapsuit_runtime::pipeline::magcal::MagcalProgress;
 use hapsuit_runtime::pipeline::run::{apply, spawn, Command, Reply, RunError};
 use hapsuit_runtime::pipeline::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
@@ -79,8 +78,6 @@ pub struct PyLivePipeline {
     placements: Vec<Placement>,
     urdf_text: String,
     recording: Mutex<Option<std::path::PathBuf>>,
-    /// The best magnetometer calibration progress of each sensor (the wizard's bars).
-    magcal: Mutex<MagcalProgress>,
 }
 
 fn arm(side: Side, lengths: [f64; 4]) -> ArmModel {
@@ -96,7 +93,7 @@ impl PyLivePipeline {
     /// `BaxterBackend`; then `objects` must be empty: a real robot's table is not modelled).
     /// `max_pose_misfit_deg`: the calibration's limit on a pose's misfit (None: the default).
     #[new]
-    #[pyo3(signature = (urdf_text, key, port = 0, clock_scale = None, objects = vec![], lengths_m = [0.30, 0.25, 0.18, 0.38], method = "hapsuit", host = "0.0.0.0", warm_up_s = None, robot = None, max_pose_misfit_deg = None))]
+    #[pyo3(signature = (urdf_text, key, port = 0, clock_scale = None, objects = vec![], lengths_m = [0.30, 0.25, 0.18, 0.38], method = "hapsuit", host = "0.0.0.0", robot = None, max_pose_misfit_deg = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         urdf_text: &str,
@@ -107,7 +104,6 @@ impl PyLivePipeline {
         lengths_m: [f64; 4],
         method: &str,
         host: &str,
-        warm_up_s: Option<f64>,
         robot: Option<Bound<'_, PyAny>>,
         max_pose_misfit_deg: Option<f64>,
     ) -> PyResult<Self> {
@@ -118,12 +114,6 @@ impl PyLivePipeline {
         };
         let mut params = PipelineParams::new([arm(Side::Left, lengths_m), arm(Side::Right, lengths_m)], SimBaxterParams::default().table_z_m);
         params.method = method.parse().map_err(|e| PyValueError::new_err(format!("method: {e}")))?;
-        if let Some(w) = warm_up_s {
-            if !(w.is_finite() && w >= 0.0) {
-                return Err(PyValueError::new_err(format!("warm_up_s must be finite and >= 0, got {w}")));
-            }
-            params.calibration.warm_up_s = w;
-        }
         if let Some(m) = max_pose_misfit_deg {
             if !(m.is_finite() && m > 0.0) {
                 return Err(PyValueError::new_err(format!("max_pose_misfit_deg must be finite and > 0, got {m}")));
@@ -179,7 +169,6 @@ impl PyLivePipeline {
             placements,
             urdf_text: urdf_text.to_string(),
             recording: Mutex::new(None),
-            magcal: Mutex::new(MagcalProgress::default()),
         })
     }
 
@@ -361,7 +350,7 @@ impl PyLivePipeline {
         d.set_item("boards", boards)?;
         let sensors = PyList::empty(py);
         let q_torso_sensor = p.calibration.q_torso_sensor(&p.sensors);
-        let magcal = self.magcal.lock().unwrap().update(&p.sensors);
+        let magcal = p.calibration.magcal();
         for (k, s) in p.sensors.iter().enumerate() {
             let e = PyDict::new(py);
             e.set_item("segment", hapsuit_core::arm::Segment::ALL[k].name())?;
@@ -381,8 +370,16 @@ impl PyLivePipeline {
         cal.set_item("countdown_s", v.countdown_s)?;
         cal.set_item("progress", v.progress)?;
         cal.set_item("message", v.message)?;
+        cal.set_item("attempt", v.attempt)?;
         cal.set_item("residual_rms_deg", v.residual_rms_deg.iter().map(|(s, r)| (s.name(), *r)).collect::<Vec<_>>())?;
         d.set_item("calibration", cal)?;
+        // What the operator is asked for (spec/protocol.md, "Prompt"): the console prints it.
+        let prompt = p.current_prompt();
+        let pr = PyDict::new(py);
+        pr.set_item("step", hapsuit_runtime::pipeline::prompt::step_name(prompt.step))?;
+        pr.set_item("attempt", prompt.attempt)?;
+        pr.set_item("sides", Side::BOTH.into_iter().enumerate().filter(|(k, _)| prompt.sides & (1 << k) != 0).map(|(_, s)| s.name()).collect::<Vec<_>>())?;
+        d.set_item("prompt", pr)?;
         let lat = PyDict::new(py);
         for stage in Stage::ALL {
             let s = p.latency.summary(stage);

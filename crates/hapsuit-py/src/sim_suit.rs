@@ -25,8 +25,10 @@ fn report_dict<'py>(py: Python<'py>, r: &SuitReport) -> PyResult<Bound<'py, PyDi
     d.set_item("duration_s", r.duration_s)?;
     d.set_item("task_ik_error_m", r.task_ik_error_m)?;
     d.set_item("grasps", r.grasps.clone())?;
-    d.set_item("clutch_press_s", r.clutch_press_s)?;
     d.set_item("start_us", r.start_us)?;
+    d.set_item("task_start_s", r.task_start_s)?;
+    d.set_item("clutch_presses_s", r.clutch_presses_s.clone())?;
+    d.set_item("task_done", r.task_done)?;
     let boards = PyList::empty(py);
     for b in &r.boards {
         let e = PyDict::new(py);

@@ -11,7 +11,6 @@ use hapsuit_proto::{
     ImuRawSample, ImuSettings, Payload, SuitKey, Window,
 };
 use hapsuit_runtime::pipeline::boards::imu_board;
-use hapsuit_runtime::pipeline::calibrate::LiveCalibrationParams;
 use hapsuit_runtime::pipeline::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
 use hapsuit_sim::imu::{exact_signals, EarthField};
@@ -48,8 +47,6 @@ fn the_live_wrist_follows_the_simulated_subject_after_live_calibration() {
     let key = SuitKey::from_bytes([3; 32]);
     let urdf = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/baxter/baxter.urdf")).unwrap();
     let mut params = PipelineParams::new([body.arm(Side::Left), body.arm(Side::Right)], -0.25);
-    // The subject's protocol: 3 s still, 22 s warm-up, then N, T, F (3 s each after a 1.5 s move).
-    params.calibration = LiveCalibrationParams { warm_up_s: 25.0, ..Default::default() };
     // This subject never presses the clutch: engage as soon as it is calibrated.
     params.engage_after_calibration = true;
     let sim = SimBaxter::new(&urdf, SimBaxterParams::default()).unwrap();

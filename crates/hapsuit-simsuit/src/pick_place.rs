@@ -23,7 +23,6 @@ const CARRY_S: f64 = 2.5;
 /// The hold at the neutral fingertip's place, and the clutch press within it [s].
 const ENGAGE_HOLD_S: f64 = 1.5;
 const CLUTCH_AFTER_S: f64 = 0.5;
-pub const CLUTCH_PRESS_S: f64 = 0.3;
 /// Height of the approach points above the object's centre, robot space [m].
 const ABOVE_M: f64 = 0.12;
 /// The finger distance the operator holds open, and squeezes toward to grasp [m].
@@ -44,7 +43,7 @@ pub struct PickPlace {
     /// (object name, grasp time, release time) [s, stage time].
     pub grasps: Vec<(String, f64, f64)>,
     /// When the operator presses the clutch, holding the hand at the neutral fingertip's place
-    /// (stage time [s]; pressed for [`CLUTCH_PRESS_S`]).
+    /// (stage time [s]; pressed for `hapsuit_sim::subject::operator::CLUTCH_PRESS_S`).
     pub clutch_press_s: f64,
     /// The largest distance between a scripted hand point and the one the arm reaches [m].
     pub ik_error_m: f64,
@@ -53,8 +52,8 @@ pub struct PickPlace {
 impl PickPlace {
     /// The task for `scene`, with each arm mapped by `mapping` [left, right] and the working
     /// arm's fingertip at `neutral_tip_base_m` when the task starts; the stage begins with
-    /// `blend_s` of blending in from the F-pose.
-    pub fn new(scene: &Scene, arms: [ArmModel; 2], mapping: [MappingParams; 2], neutral_tip_base_m: Vector3<f64>, blend_s: f64) -> PickPlace {
+    /// `blend_s` of blending in from the F-pose; every step takes `pace` times its scripted time.
+    pub fn new(scene: &Scene, arms: [ArmModel; 2], mapping: [MappingParams; 2], neutral_tip_base_m: Vector3<f64>, blend_s: f64, pace: f64) -> PickPlace {
         let work = if scene.side == "left" { 0 } else { 1 };
         let rest = 1 - work;
         let f = Pose::F.joint_angles(arms[work].side);
@@ -70,7 +69,7 @@ impl PickPlace {
             let guess = points.last().unwrap().1;
             let (q, err) = hand_ik(&arms[work], &hand_for(p_base), &guess);
             ik_error_m = ik_error_m.max(err * m.scale);
-            *t += dur;
+            *t += dur * pace;
             points.push((*t, q));
         };
         let up = Vector3::new(0.0, 0.0, ABOVE_M);
@@ -83,7 +82,7 @@ impl PickPlace {
             go(&mut points, &mut t, MOVE_S, start + up);
             go(&mut points, &mut t, DESCEND_S, start);
             fingers.push((t, FINGER_OPEN_M));
-            t += PINCH_S;
+            t += PINCH_S * pace;
             fingers.push((t, FINGER_SQUEEZE_M));
             let grasp_t = t;
             points.push((t, points.last().unwrap().1));
@@ -91,7 +90,7 @@ impl PickPlace {
             go(&mut points, &mut t, CARRY_S, target + up);
             go(&mut points, &mut t, DESCEND_S, target);
             fingers.push((t, FINGER_SQUEEZE_M));
-            t += PINCH_S;
+            t += PINCH_S * pace;
             fingers.push((t, FINGER_OPEN_M));
             grasps.push((object.name.clone(), grasp_t, t));
             points.push((t, points.last().unwrap().1));
@@ -116,6 +115,7 @@ mod tests {
     use super::*;
     use hapsuit_core::arm::Side;
     use hapsuit_core::robot::{baxter, forward_kinematics, ChainData};
+    use hapsuit_sim::subject::operator::CLUTCH_PRESS_S;
 
     const URDF: &str = include_str!("../../../assets/robots/baxter/baxter.urdf");
 
@@ -131,7 +131,7 @@ mod tests {
         let mut data = ChainData::new(&chain);
         forward_kinematics(&chain, &mut data, &baxter::NEUTRAL_Q_RAD).unwrap();
         let neutral = data.tip_base.translation.vector;
-        let task = PickPlace::new(&scene, arms, mapping, neutral, 1.5);
+        let task = PickPlace::new(&scene, arms, mapping, neutral, 1.5, 1.1);
         assert!(task.ik_error_m < 1e-3, "{}", task.ik_error_m);
         assert_eq!(task.grasps.len(), 3);
         let w = 1;

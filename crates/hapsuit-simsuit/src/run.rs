@@ -1,7 +1,8 @@
 //! The suit on the wire: one UDP socket per board on 127.0.0.1 (or any local address), each
 //! board's `BoardLink` answering the host's handshake and saying Hello again when the host falls
 //! silent (a restarted host is picked up), the boards' packets sent through the impaired network,
-//! all stepped at 1 kHz of simulation time on the shared [`Clock`] (real, scaled or stepped).
+//! all stepped at 1 kHz of simulation time on the shared [`Clock`] (real, scaled or stepped). The
+//! haptic boards (in the operator's hands) show the host's Prompts: the operator acts on them.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -13,14 +14,13 @@ use hapsuit_proto::{
     decode, encode, BoardAction, BoardLink, BoardLinkParams, Capabilities, FirmwareVersion, Heartbeat, LinkState, Packet, Payload,
     Pong, Received, SuitKey, MAX_PACKET_LEN,
 };
-use hapsuit_proto::control::INPUT_CLUTCH;
 use hapsuit_runtime::clock::Clock;
 
 use super::board_clock::BoardClock;
 use super::haptic_board::LOOP_PERIOD_US;
 use super::impair::{Impairments, NetStats, Network};
 use super::truth::{self, TruthRow};
-use super::world::{World, WorldConfig, HAPTIC_BOARD_NAMES};
+use super::world::{ask, World, WorldConfig, HAPTIC_BOARD_NAMES};
 use hapsuit_core::arm::Side;
 use hapsuit_runtime::pipeline::boards::{haptic_board, imu_board};
 use hapsuit_sim::subject::body::sensor_name;
@@ -31,7 +31,8 @@ pub struct SuitConfig {
     pub world: WorldConfig,
     pub host: SocketAddr,
     pub key: SuitKey,
-    /// Stop after this much simulation time (default: the protocol and the task) [s].
+    /// Stop after this much simulation time (default: once the operator has done the task, at
+    /// most [`MAX_DURATION_S`]) [s].
     pub duration_s: Option<f64>,
     pub impairments: Impairments,
     pub truth: Option<PathBuf>,
@@ -57,6 +58,11 @@ pub struct BoardReport {
     pub local_addr: SocketAddr,
 }
 
+/// The longest run when no duration is given: a calibration that never completes ends here [s].
+pub const MAX_DURATION_S: f64 = 600.0;
+/// The run goes on this long after the operator has done the task [s].
+const AFTER_TASK_S: f64 = 1.0;
+
 /// The run's account.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SuitReport {
@@ -64,12 +70,16 @@ pub struct SuitReport {
     pub boards: Vec<BoardReport>,
     /// The largest IK residual of the scripted task, robot space [m].
     pub task_ik_error_m: f64,
-    /// (object, grasp time, release time) [s of simulation time].
+    /// (object, grasp, release) in task time (from its start, pauses left out) [s].
     pub grasps: Vec<(String, f64, f64)>,
-    /// When the operator presses the clutch with the hand at the neutral fingertip's place [s].
-    pub clutch_press_s: f64,
     /// The suit's clock at its time zero [µs]: board clock = offset + (clock − start)·(1 + drift).
     pub start_us: i64,
+    /// When the task began, if it did [s of simulation time].
+    pub task_start_s: Option<f64>,
+    /// When the operator pressed a clutch [s of simulation time].
+    pub clutch_presses_s: Vec<f64>,
+    /// The operator finished the task.
+    pub task_done: bool,
 }
 
 /// A datagram waiting in the network.
@@ -99,11 +109,11 @@ const BATTERY_MV: u16 = 3900;
 pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<SuitReport, String> {
     config.impairments.validate()?;
     let mut world = World::new(&config.world).map_err(|e| format!("robot model: {e}"))?;
-    let duration_s = config.duration_s.unwrap_or_else(|| world.duration_s());
+    let duration_s = config.duration_s.unwrap_or(MAX_DURATION_S);
     let bind: SocketAddr = if config.host.ip().is_loopback() { "127.0.0.1:0".parse().unwrap() } else { "0.0.0.0:0".parse().unwrap() };
     let names: Vec<(String, u8, BoardClock, u32)> = (0..7)
         .map(|k| (sensor_name(world.body.sensors[k].segment).to_string(), imu_board(world.body.sensors[k].segment), world.imu[k].clock, Capabilities::IMU | Capabilities::BATTERY_SENSE))
-        .chain((0..2).map(|i| (HAPTIC_BOARD_NAMES[i].to_string(), haptic_board(Side::BOTH[i]), world.haptic[i].clock, Capabilities::HAPTIC | Capabilities::CLUTCH_INPUT | Capabilities::BATTERY_SENSE)))
+        .chain((0..2).map(|i| (HAPTIC_BOARD_NAMES[i].to_string(), haptic_board(Side::BOTH[i]), world.haptic[i].clock, Capabilities::HAPTIC | Capabilities::CLUTCH_INPUT | Capabilities::BATTERY_SENSE | Capabilities::PROMPT)))
         .collect();
     let mut boards = Vec::new();
     for (name, board_id, bclock, caps) in names {
@@ -129,7 +139,11 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
     let end_us = (duration_s * 1e6) as i64;
     let mut buf = [0u8; 2048];
     let mut t_us: i64 = 0;
+    let mut done_at_us: Option<i64> = None;
     while t_us <= end_us && !stop.load(Ordering::Relaxed) {
+        if config.duration_s.is_none() && done_at_us.is_some_and(|d| t_us >= d + (AFTER_TASK_S * 1e6) as i64) {
+            break;
+        }
         if clock.sleep_until_us(start_us + t_us).is_err() {
             break;
         }
@@ -169,6 +183,10 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
                         b.report.setpoints += 1;
                         None
                     }
+                    Payload::Prompt(p) if i >= 7 => {
+                        world.operator.hear(t * 1e-6, ask(&p));
+                        None
+                    }
                     _ => None,
                 };
                 if let Some(payload) = reply.and_then(|p| b.link.outgoing(p, board_us).ok()) {
@@ -178,9 +196,12 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         }
         // Links: Hello until welcomed, a Heartbeat at once when welcomed or the clutch changes,
         // and periodically.
-        let clutch = world.clutch_down(t * 1e-6);
+        world.operator.step(t * 1e-6);
+        if world.operator.finished() {
+            done_at_us.get_or_insert(t_us);
+        }
         for i in 0..boards.len() {
-            let inputs = if clutch && i == 7 + world.task.work { INPUT_CLUTCH } else { 0 };
+            let inputs = world.inputs(i, t * 1e-6);
             let board_us = boards[i].report.clock.board_us(link_t);
             let b = &mut boards[i];
             let heartbeat_now = b.link.state() == LinkState::Connected && (b.last_state != LinkState::Connected || inputs != b.last_inputs);
@@ -200,7 +221,7 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         // Sensors and the haptic loops.
         let t_s = t * 1e-6;
         for k in 0..world.imu.len() {
-            let (body, timeline, field) = (&world.body, &world.timeline, &world.field);
+            let (body, timeline, field) = (&world.body, &world.operator.timeline, &world.field);
             let packet = world.imu[k].sample_until(&mut world.rng, t, body, timeline, field);
             let board_us = boards[k].report.clock.board_us(link_t);
             if let Some(p) = packet.and_then(|p| boards[k].link.outgoing(Payload::Imu(p), board_us).ok()) {
@@ -220,7 +241,7 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         }
         if config.truth.is_some() && t_us % 10_000 == 0 {
             let x_f_m = [world.haptic[0].device.x_f_m, world.haptic[1].device.x_f_m];
-            truth_rows.push(TruthRow { t_us, phase: world.phase(t_s), state: world.timeline.at(t_s), x_f_m });
+            truth_rows.push(TruthRow { t_us, phase: world.phase(t_s), state: world.operator.at(t_s), x_f_m });
         }
         // The network delivers what is due.
         while queue.peek().is_some_and(|Reverse(f)| f.due_us <= t_us) {
@@ -237,13 +258,14 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
     if let Some(path) = &config.truth {
         truth::write(path, &world.body, &truth_rows).map_err(|e| format!("writing {}: {e}", path.display()))?;
     }
-    let task_start_s = world.task_start_s;
     Ok(SuitReport {
         duration_s: t_us.min(end_us) as f64 * 1e-6,
         boards: boards.into_iter().map(|b| b.report).collect(),
         task_ik_error_m: world.task.ik_error_m,
-        clutch_press_s: world.task.clutch_press_s + task_start_s,
         start_us,
-        grasps: world.task.grasps.iter().map(|(n, a, b)| (n.clone(), a + task_start_s, b + task_start_s)).collect(),
+        grasps: world.task.grasps.clone(),
+        task_start_s: world.operator.task_start_s,
+        clutch_presses_s: world.operator.presses.iter().map(|(t, _)| *t).collect(),
+        task_done: world.operator.finished(),
     })
 }

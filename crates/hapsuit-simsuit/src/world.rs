@@ -1,24 +1,30 @@
-//! The simulated operator wearing the suit: a random body, the calibration protocol followed by
-//! the pick-and-place task, seven IMU boards and two haptic boards with their clocks, all drawn
-//! from one seed. The board ids are the suit's (spec/sim-suit.md, "Boards").
+//! The simulated operator wearing the suit: a random body and person ([`Traits`]: reaction,
+//! speed, precision), who follows the pipeline's prompts through the calibration and then does
+//! the pick-and-place task at its own pace ([`Operator`]), seven IMU boards and two haptic boards
+//! with their clocks, all drawn from one seed. The board ids are the suit's (spec/sim-suit.md,
+//! "Boards").
 
 use hapsuit_core::arm::segment::{Segment, Side};
 use hapsuit_core::mapping::MappingParams;
+use hapsuit_core::arm::Pose;
 use hapsuit_core::robot::{baxter, forward_kinematics, ChainData, RobotError};
+use hapsuit_proto::control::{SIDE_LEFT, SIDE_RIGHT};
+use hapsuit_proto::{Prompt, PromptStep};
+use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_xorshift::XorShiftRng;
 
 use super::board_clock::BoardClock;
 use super::haptic_board::HapticBoard;
 use super::imu_board::ImuBoard;
-use super::pick_place::{PickPlace, CLUTCH_PRESS_S, FINGER_OPEN_M};
+use super::pick_place::{PickPlace, FINGER_OPEN_M};
 use super::scene::Scene;
 use hapsuit_sim::imu::exact::EarthField;
 use hapsuit_sim::imu::mpu9250::{ErrorModel, SensorErrors};
 use hapsuit_sim::pinch::{PinchParams, SimPinch};
 use hapsuit_sim::subject::protocol::BLEND_S;
 use hapsuit_sim::subject::scenario::ArmsAndTrunk;
-use hapsuit_sim::subject::{SubjectBody, Timeline};
+use hapsuit_sim::subject::{Ask, Operator, SubjectBody, Task, Traits};
 
 /// The haptic boards' names, left then right (their ids: `hapsuit_runtime::pipeline::boards`).
 pub const HAPTIC_BOARD_NAMES: [&str; 2] = ["haptic_left", "haptic_right"];
@@ -48,11 +54,9 @@ pub fn body_for_seed(seed: u64) -> (SubjectBody, XorShiftRng) {
 #[derive(Debug, Clone)]
 pub struct World {
     pub body: SubjectBody,
-    pub timeline: Timeline,
+    pub operator: Operator,
     pub field: EarthField,
     pub task: PickPlace,
-    /// When the task's stage begins (its blend from the F-pose included) [s].
-    pub task_start_s: f64,
     pub imu: Vec<ImuBoard>,
     pub haptic: Vec<HapticBoard>,
     pub rng: XorShiftRng,
@@ -72,10 +76,12 @@ impl World {
             neutral_tip.push(data.tip_base.translation.vector);
         }
         let work = baxter::SIDES.iter().position(|s| *s == config.scene.side).unwrap_or(1);
-        let task = PickPlace::new(&config.scene, arms, [mapping[0], mapping[1]], neutral_tip[work], BLEND_S);
-        let arms_w = task.arms.clone();
-        let timeline = Timeline::with_task(&mut rng, task.duration_s - BLEND_S, |_, psi, p0, dur| ArmsAndTrunk::scripted(psi, p0, arms_w, dur));
-        let task_start_s = timeline.phases().last().map_or(0.0, |p| p.start_us as f64 * 1e-6) - BLEND_S;
+        let traits = Traits::random(&mut rng);
+        // The person's own pace through the task: 0.9 (quick) to 1.25 (slow) times the script's.
+        let pace = rng.random_range(0.9..1.25);
+        let task = PickPlace::new(&config.scene, arms, [mapping[0], mapping[1]], neutral_tip[work], BLEND_S, pace);
+        let motion = ArmsAndTrunk::scripted(0.0, Vector3::zeros(), task.arms.clone(), task.duration_s);
+        let operator = Operator::new(&mut rng, traits, Task { motion, clutch_press_s: task.clutch_press_s, duration_s: task.duration_s, arms: [work == 0, work == 1] });
         let clock = |rng: &mut XorShiftRng| BoardClock {
             offset_us: rng.random_range(0.0..=config.clock_offset_max_ms.max(0.0)) * 1e3,
             drift_ppm: if config.drift_max_ppm > 0.0 { rng.random_range(-config.drift_max_ppm..config.drift_max_ppm) } else { 0.0 },
@@ -88,29 +94,42 @@ impl World {
             .collect();
         let haptic = (0..2).map(|_| HapticBoard::new(clock(&mut rng), SimPinch::new(PinchParams::default(), FINGER_OPEN_M))).collect();
         let field = EarthField::new(50.0, 60f64.to_radians());
-        Ok(World { body, timeline, field, task, task_start_s, imu, haptic, rng })
-    }
-
-    /// The simulation's length: the protocol and the task [s].
-    pub fn duration_s(&self) -> f64 {
-        self.timeline.duration_s()
+        Ok(World { body, operator, field, task, imu, haptic, rng })
     }
 
     /// The phase at time `t_s`: still, warmup, N, T, F, task, or "" between phase windows.
     pub fn phase(&self, t_s: f64) -> String {
         let t_us = (t_s * 1e6) as i64;
-        self.timeline.phases().into_iter().find(|p| t_us >= p.start_us && t_us < p.end_us).map_or(String::new(), |p| p.name)
+        self.operator.timeline.phases().into_iter().find(|p| t_us >= p.start_us && t_us < p.end_us).map_or(String::new(), |p| p.name)
     }
 
-    /// Whether the operator holds the clutch down at `t_s` (on the working side's haptic board).
-    pub fn clutch_down(&self, t_s: f64) -> bool {
-        let u = t_s - self.task_start_s - self.task.clutch_press_s;
-        (0.0..CLUTCH_PRESS_S).contains(&u)
+    /// The input bits of board `board` (the suit's order: 7 IMU boards, then the haptic boards
+    /// left, right) at `t_s`: each haptic board's clutch is its arm's, pressed as the operator
+    /// presses it.
+    pub fn inputs(&self, board: usize, t_s: f64) -> u8 {
+        let pressing = board.checked_sub(7).and_then(|k| Side::BOTH.get(k)).is_some_and(|side| self.operator.clutch_down(*side, t_s));
+        if pressing { hapsuit_proto::control::INPUT_CLUTCH } else { 0 }
     }
 
-    /// Where the operator's fingers aim on each side at `t_s` [m].
+    /// Where the operator's fingers aim on each side at `t_s` [m]: the task's pinches, at the
+    /// task's time as the operator goes through it.
     pub fn finger_intent_m(&self, t_s: f64) -> [f64; 2] {
-        let u = t_s - self.task_start_s;
-        [0, 1].map(|i| if u < 0.0 { FINGER_OPEN_M } else { self.task.finger_intent[i].at(u) })
+        let u = self.operator.task_time_s(t_s);
+        [0, 1].map(|i| u.map_or(FINGER_OPEN_M, |u| self.task.finger_intent[i].at(u)))
+    }
+}
+
+/// What a prompt asks of the operator.
+pub fn ask(p: &Prompt) -> Ask {
+    let attempt = u32::from(p.attempt);
+    match p.step {
+        PromptStep::Idle => Ask::Idle,
+        PromptStep::WarmUp => Ask::WarmUp,
+        PromptStep::PoseN => Ask::Pose(Pose::N, attempt),
+        PromptStep::PoseT => Ask::Pose(Pose::T, attempt),
+        PromptStep::PoseF => Ask::Pose(Pose::F, attempt),
+        PromptStep::PressClutch => Ask::PressClutch([p.sides & SIDE_LEFT != 0, p.sides & SIDE_RIGHT != 0]),
+        PromptStep::Teleoperate => Ask::Teleoperate,
+        PromptStep::Wait => Ask::Wait,
     }
 }

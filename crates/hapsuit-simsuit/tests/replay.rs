@@ -32,9 +32,9 @@ fn a_recorded_run_replays_to_the_same_estimates_and_exports() {
     let cut = d.join("cut.mcap.part");
     let run = SteppedRun { seed: 5, scenario: Scenario::Reach, task_s: 8.0, method: Method::Hapsuit, key: key.clone(), urdf_text: urdf, record: Some(path.clone()), commands: vec![], max_pose_misfit_deg: None };
     let part = d.join("run.mcap.part");
-    // 45 s in (after the calibration, during the task): what a kill would leave.
+    // 40 s in (after the calibration at 35 s, during the task): what a kill would leave.
     let r = run_stepped(&run, &mut |tick, _| {
-        if tick == 4_500 {
+        if tick == 4_000 {
             std::fs::copy(&part, &cut).unwrap();
         }
     })
@@ -62,7 +62,7 @@ fn a_recorded_run_replays_to_the_same_estimates_and_exports() {
     assert!(!rep.complete);
     let note = rep.note.clone().unwrap();
     assert!(note.contains("cut short") && note.contains("cut.mcap.part"), "{note}");
-    assert!(rep.ticks > 3_000 && rep.ticks < 4_500, "{}", rep.ticks);
+    assert!(rep.ticks > 3_400 && rep.ticks < 4_000, "{}", rep.ticks);
     for (kind, k) in &rep.comparison.kinds {
         assert!(k.matched > 0 || *kind == Kind::RobotCommand, "{kind:?}: {k:?}");
         assert_eq!(k.only_recorded, 0, "{kind:?}");
@@ -120,7 +120,10 @@ fn a_recorded_run_replays_to_the_same_estimates_and_exports() {
     // retried, the first run's calibration loaded, a quick N-pose re-calibration; each recorded
     // and replayed through the same `apply`.
     let saved = r.calibration.clone().expect("the first run calibrated");
-    let commands = vec![(3_700, Command::RetryPose), (3_900, Command::LoadCalibration(saved.clone())), (4_300, Command::QuickN)];
+    // The retry is asked every 0.5 s (taken only while the calibration is refused: when that is
+    // depends on the operator's reactions), then the calibration loaded and a quick N-pose.
+    let mut commands: Vec<(u64, Command)> = (2_000..9_000).step_by(50).map(|t| (t, Command::RetryPose)).collect();
+    commands.extend([(9_000, Command::LoadCalibration(saved.clone())), (9_400, Command::QuickN)]);
     let ops = d.join("ops.mcap");
     let run = SteppedRun { task_s: 10.0, record: Some(ops.clone()), commands, max_pose_misfit_deg: Some(0.01), ..run };
     let r = run_stepped(&run, &mut |_, _| {}).unwrap();

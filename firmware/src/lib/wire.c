@@ -190,7 +190,7 @@ static wire_status_t check_packet(const wire_packet_t *p)
     switch (p->kind) {
     case WIRE_HELLO:
         CHECK(p->header.session == 0u, "session", "0 in a Hello");
-        CHECK((p->u.hello.capabilities & ~0x1Fu) == 0u, "capabilities", "only bits 0..=4");
+        CHECK((p->u.hello.capabilities & ~0x3Fu) == 0u, "capabilities", "only bits 0..=5");
         return status(WIRE_OK);
     case WIRE_WELCOME:
         CHECK(p->header.session != 0u, "session", "not 0 in a Welcome");
@@ -210,6 +210,10 @@ static wire_status_t check_packet(const wire_packet_t *p)
         return check_setpoint(&p->u.setpoint);
     case WIRE_CONFIG:
         return check_config(&p->u.config);
+    case WIRE_PROMPT:
+        CHECK(p->u.prompt.step <= 7u, "step", "0..=7");
+        CHECK((p->u.prompt.sides & ~0x03u) == 0u, "sides", "only bits 0 (left) and 1 (right)");
+        return status(WIRE_OK);
     case WIRE_PING:
     case WIRE_PONG:
         return status(WIRE_OK);
@@ -305,6 +309,12 @@ static void write_payload(writer_t *w, const wire_packet_t *p)
         w_u16(w, p->u.config.haptic_report_hz);
         w_u16(w, p->u.config.heartbeat_interval_ms);
         break;
+    case WIRE_PROMPT:
+        w_u8(w, p->u.prompt.step);
+        w_u8(w, p->u.prompt.attempt);
+        w_u8(w, p->u.prompt.sides);
+        w_u8(w, 0u); /* reserved */
+        break;
     }
 }
 
@@ -357,6 +367,8 @@ static size_t fixed_len(wire_kind_t kind)
         return 29u;
     case WIRE_CONFIG:
         return 11u;
+    case WIRE_PROMPT:
+        return 4u;
     case WIRE_IMU:
     case WIRE_HAPTIC:
         return 0u;
@@ -367,7 +379,7 @@ static size_t fixed_len(wire_kind_t kind)
 static bool known_kind(uint8_t k)
 {
     static const uint8_t KINDS[] = {WIRE_HELLO, WIRE_HEARTBEAT, WIRE_PONG,     WIRE_IMU,   WIRE_HAPTIC,
-                                    WIRE_WELCOME, WIRE_PING,    WIRE_SETPOINT, WIRE_CONFIG};
+                                    WIRE_WELCOME, WIRE_PING,    WIRE_SETPOINT, WIRE_CONFIG, WIRE_PROMPT};
     for (size_t i = 0; i < sizeof KINDS; i++) {
         if (KINDS[i] == k) {
             return true;
@@ -500,6 +512,14 @@ static wire_status_t read_payload(reader_t *r, wire_packet_t *p)
         p->u.config.window = r_u8(r);
         p->u.config.haptic_report_hz = r_u16(r);
         p->u.config.heartbeat_interval_ms = r_u16(r);
+        break;
+    case WIRE_PROMPT:
+        p->u.prompt.step = r_u8(r);
+        p->u.prompt.attempt = r_u8(r);
+        p->u.prompt.sides = r_u8(r);
+        if (r_u8(r) != 0u) {
+            return bad_field("reserved", "0");
+        }
         break;
     }
     return status(WIRE_OK);

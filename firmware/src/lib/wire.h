@@ -32,6 +32,7 @@ typedef enum {
     WIRE_PING = 0x82,
     WIRE_SETPOINT = 0x83,
     WIRE_CONFIG = 0x84,
+    WIRE_PROMPT = 0x85,
 } wire_kind_t;
 
 /* Hello capability bits */
@@ -40,6 +41,7 @@ typedef enum {
 #define WIRE_CAP_FORCE_SENSOR 0x04u
 #define WIRE_CAP_CLUTCH_INPUT 0x08u
 #define WIRE_CAP_BATTERY_SENSE 0x10u
+#define WIRE_CAP_PROMPT 0x20u
 /* Heartbeat bits */
 #define WIRE_INPUT_CLUTCH 0x01u
 #define WIRE_STATUS_IMU_FAULT 0x01u
@@ -155,6 +157,14 @@ typedef struct {
     uint16_t heartbeat_interval_ms;
 } wire_config_t;
 
+/* What the host asks of the operator (spec/protocol.md, "Prompt"): sent only to boards announcing
+ * WIRE_CAP_PROMPT; this firmware decodes it (so it is never counted rejected) but shows nothing. */
+typedef struct {
+    uint8_t step; /* 0 idle .. 7 wait */
+    uint8_t attempt;
+    uint8_t sides; /* bit 0 left, bit 1 right */
+} wire_prompt_t;
+
 typedef struct {
     wire_kind_t kind;
     wire_header_t header;
@@ -168,6 +178,7 @@ typedef struct {
         wire_haptic_t haptic;
         wire_setpoint_t setpoint;
         wire_config_t config;
+        wire_prompt_t prompt;
     } u;
 } wire_packet_t;
 

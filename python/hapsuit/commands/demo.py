@@ -1,9 +1,12 @@
 """``hapsuit demo``: the whole chain with no hardware. The simulated suit (``hapsuit sim-suit``, its
-own process, real UDP packets in the wire format) plays an operator who calibrates (still, warm-up,
-N-, T-, F-pose), presses its right pinch board's clutch (engaging the right arm only) and picks and
-places three objects with the right hand; the live pipeline (``hapsuit run``'s) teleoperates the
-simulated Baxter from it and renders the grip back to the pinch devices. At the end: per-board rate and loss, latency, the wrist and finger tracking error
-against the simulation's truth, grip forces, each object's placement (the paper's 50 cm / 5 cm) and
+own process, real UDP packets in the wire format) plays an operator drawn from the seed (body,
+mountings, reaction time, speed, precision) who does what the pipeline's prompts ask — warm-up,
+N-, T-, F-pose — then presses its right pinch board's clutch (engaging the right arm only) and
+picks and places three objects with the right hand; the live pipeline (``hapsuit run``'s, told
+nothing of the operator's timing) teleoperates the simulated Baxter from it and renders the grip
+back to the pinch devices. At the end: per-board rate and loss, latency, the wrist and finger
+tracking error against the simulation's truth, grip forces, each object's placement (the paper's
+50 cm / 5 cm), why an object was not placed, and
 where the recording is; ``--json FILE`` writes the same as JSON. Exits 1 unless every object was
 placed."""
 
@@ -29,9 +32,6 @@ from hapsuit.commands.eval_haptics import evaluate_recording, summary_line
 from hapsuit.commands.run import _status, summary
 from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
 
-# The simulated operator's protocol (3 s still, 22 s warm-up) ends its warm-up 25 s in; the
-# pipeline must not take a still moment of the warm-up for the N-pose.
-SIM_WARM_UP_S = 25.0
 SIDES = ("left", "right")
 # The board whose clock the tracking samples are put on (the truth is on the simulation's time).
 CLOCK_BOARD = "torso"
@@ -49,7 +49,7 @@ def demo_pipeline(key: bytes, seed: int, clock_scale: float, scene: Path, method
     the fault matrix, ``hapsuit.fault_matrix``, runs its cells against)."""
     return _core.LivePipeline(read_urdf(baxter_urdf_path()), key, port=0, clock_scale=clock_scale,
                               objects=scene_objects(scene), lengths_m=_core.sim_suit_subject_lengths(seed),
-                              method=method, host="127.0.0.1", warm_up_s=SIM_WARM_UP_S)
+                              method=method, host="127.0.0.1")
 
 
 def tracking_sample(s: dict) -> dict | None:
@@ -125,6 +125,28 @@ def print_tracking(tracking: dict, console: Console) -> None:
     console.print(table)
 
 
+def why_not_placed(o: dict, final: dict, report: dict) -> str | None:
+    """Why object ``o`` of the final snapshot was not placed (None if it was): the calibration, the
+    operator, the grasp, the carry or the put-down."""
+    if o.get("success"):
+        return None
+    cal = final["calibration"]
+    if cal["phase"] != "done":
+        return f"the calibration never completed ({cal['phase']}: {cal['message'] or 'no message'})"
+    if report.get("task_start_s") is None:
+        return "the operator never started its task (no clutch prompt reached it)"
+    moved_cm = 100 * o.get("moved_m", 0.0)
+    if o.get("held_by"):
+        return f"still held by the {o['held_by']} gripper at the end (moved {moved_cm:.0f} cm)"
+    if moved_cm < 5:
+        return f"never grasped (moved {moved_cm:.1f} cm)"
+    if moved_cm < 50:
+        return f"dropped or let go early: moved only {moved_cm:.0f} cm of the 50 cm asked"
+    if not report.get("task_done"):
+        return "the operator did not finish its task before the suit stopped"
+    return f"put down {100 * o['placement_error_m']:.1f} cm from its target (5 cm allowed)"
+
+
 def run(args) -> int:
     console = Console()
     out = Path(args.out)
@@ -186,21 +208,27 @@ def run(args) -> int:
     haptics = evaluate_recording(Path(recorded))
     for side, m in haptics.items():
         console.print("haptics, " + summary_line(side, m))
+    failures = {o["name"]: why for o in final["objects"] if (why := why_not_placed(o, final, report))}
+    for name, why in failures.items():
+        console.print(f"[red]{name} not placed:[/red] {why}")
     if args.json:
         write_json_atomic(Path(args.json), {
             "calibration": final["calibration"], "boards": final["boards"], "latency_us": final["latency_us"],
             "hold_ticks": final["hold_ticks"], "ticks": final["ticks"], "tracking": tracking,
             "grip_force_max_n": grip_n, "pinch_force_max_n": pinch_n, "objects": final["objects"],
-            "recording": str(recorded), "truth": str(truth_path), "suit": report, "haptics": haptics})
+            "recording": str(recorded), "truth": str(truth_path), "suit": report, "haptics": haptics,
+            "not_placed": failures})
     return 0 if len(placed) == len(final["objects"]) else 1
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("demo", help="the whole chain on the simulated suit and robot (what `make demo` runs)")
     p.add_argument("--out", default="out/demo", help="folder for the recording, truth and key (default out/demo)")
-    p.add_argument("--seed", type=int, default=1, help="the simulated operator (default 1)")
+    p.add_argument("--seed", type=int, default=1,
+                   help="the simulated operator: body, mountings, reaction, speed, precision (default 1)")
     p.add_argument("--clock-scale", type=float, default=1.5,
-                   help="run the simulated world this many times faster than real time (default 1.5: about a minute)")
+                   help="run the simulated world this many times faster than real time (default 1.5: about "
+                        "a minute and a half)")
     p.add_argument("--loss", type=float, default=0.02, help="datagram loss of the simulated WiFi (default 0.02)")
     p.add_argument("--method", choices=["hapsuit", "paper"], default="hapsuit", help="orientation method")
     p.add_argument("--json", metavar="FILE", default=None, help="also write the summary as JSON here")

@@ -19,7 +19,7 @@ from rich.table import Table
 from hapsuit import _core, live_out, pairing
 from hapsuit.commands.teleop import _objects
 from hapsuit.ros import topics
-from hapsuit.robot import baxter_urdf_path, read_urdf
+from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
 
 
 def _key(args) -> bytes:
@@ -30,7 +30,26 @@ def _key(args) -> bytes:
     raise ValueError("give the suit's key: --key FILE or --suit NAME (`hapsuit pair --suit NAME` makes one)")
 
 
-DEFAULT_OBJECTS = "tennis_ball@0.75,0.25;small_plastic_bottle@0.75,0.0;glass@0.75,-0.25"
+#: The table when neither --objects nor --targets is given: the shipped scene's (the one
+#: ``hapsuit sim-suit``'s operator works on), with its targets.
+DEFAULT_SCENE = "assets/scenes/pick_place.toml"
+
+
+def _table(args) -> list[tuple[str, float, float, tuple[float, float] | None]]:
+    """The simulated robot's table: (name, x, y, target) of each object of ``--objects`` and
+    ``--targets``, else of the shipped scene (its targets unless ``--targets`` moves them)."""
+    from hapsuit.commands.demo import scene_objects
+
+    targets = {name: (x, y) for name, x, y in _objects(args.targets or "")}
+    if args.objects:
+        objects = [(name, x, y, targets.get(name)) for name, x, y in _objects(args.objects)]
+    else:
+        objects = [(name, x, y, targets.get(name, target))
+                   for name, x, y, target in scene_objects(assets_dir() / DEFAULT_SCENE.removeprefix("assets/"))]
+    unknown = set(targets) - {o[0] for o in objects}
+    if unknown:
+        raise ValueError(f"--targets names objects not on the table: {', '.join(sorted(unknown))}")
+    return objects
 
 
 def build_pipeline(args, robot=None) -> "_core.LivePipeline":
@@ -38,13 +57,8 @@ def build_pipeline(args, robot=None) -> "_core.LivePipeline":
     if robot is not None:
         return _core.LivePipeline(read_urdf(baxter_urdf_path()), _key(args), port=args.port,
                                   clock_scale=args.clock_scale, method=args.method, host=args.host, robot=robot)
-    targets = {name: (x, y) for name, x, y in _objects(args.targets or "")}
-    objects = [(name, x, y, targets.get(name)) for name, x, y in _objects(args.objects or DEFAULT_OBJECTS)]
-    unknown = set(targets) - {o[0] for o in objects}
-    if unknown:
-        raise ValueError(f"--targets names objects not on the table: {', '.join(sorted(unknown))}")
     return _core.LivePipeline(read_urdf(baxter_urdf_path()), _key(args), port=args.port, clock_scale=args.clock_scale,
-                              objects=objects, method=args.method, host=args.host)
+                              objects=_table(args), method=args.method, host=args.host)
 
 
 def _arms(text: str) -> list[str]:
@@ -140,15 +154,37 @@ def _run_mujoco(args, console: Console) -> int:
     from hapsuit.robots.mujoco import MujocoRobot
 
     try:
-        robot = MujocoRobot(objects=_objects(args.objects or DEFAULT_OBJECTS))
+        table = [(name, x, y) for name, x, y, _ in _table(args)]
+        robot = MujocoRobot(objects=table)
     except ValueError as e:
         print(f"hapsuit run --robot mujoco: {e}", file=sys.stderr)
         return 2
     code = _run(args, console, robot)
-    for name, x, y in _objects(args.objects or DEFAULT_OBJECTS):
+    for name, x, y in table:
         p = robot.object_position_m(name)
         console.print(f"object {name} (MuJoCo): from ({x:.3f}, {y:.3f}) to ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m")
     return code
+
+
+def prompt_line(s: dict) -> tuple[tuple, str]:
+    """What the operator is asked for in snapshot ``s``, as a key that changes with each new
+    prompt (step, attempt, arms, calibration phase, arms engaged) and the console's line for it."""
+    p, cal = s["prompt"], s["calibration"]
+    key = (p["step"], p["attempt"], tuple(p["sides"]), cal["phase"], tuple(s["teleop"]["engaged"].values()))
+    if p["step"] in ("warm_up", "pose_n", "pose_t", "pose_f") or cal["phase"] == "refused":
+        return key, f"calibration {cal['phase']}: {cal['message'] or ''}".rstrip(": ")
+    arms = " and ".join(p["sides"]) or "robot"
+    engaged = " and ".join(side for side, on in s["teleop"]["engaged"].items() if on)
+    if p["step"] == "press_clutch" and engaged:
+        # Each arm has its own clutch: one may be teleoperated while the other waits for its own.
+        text = f"teleoperating the {engaged} arm; press the clutch to engage the {arms} arm"
+    elif p["step"] == "press_clutch":
+        text = f"press the clutch to engage the {arms} arm"
+    elif p["step"] == "teleoperate":
+        text = f"teleoperating the {arms} arm"
+    else:
+        text = f"wait: {s['hold'] or p['step']}"
+    return key, (f"calibration done: {text}" if cal["phase"] == "done" and p["step"] == "press_clutch" and not engaged else text)
 
 
 def _new_errors(what: str, source, seen: int, console: Console) -> int:
@@ -192,6 +228,7 @@ def _run(args, console: Console, robot) -> int:
         console.print(f"suit on ROS topics (/hapsuit/...) at up to {args.ros_bridge_rate:g} Hz")
     seen = {"robot": 0, "ros bridge": 0}
     robot_said = None
+    prompted = None
     try:
         with bridge, live_out.open_outputs(pipe, args, console), Progress(console=console, transient=True) as bar:
             pipe.start(args.duration_s)
@@ -203,6 +240,10 @@ def _run(args, console: Console, robot) -> int:
                 if (line := _robot_line(s)) != robot_said:
                     robot_said = line
                     console.print(f"[red]{line}[/red]" if line else "robot enabled again")
+                key, line = prompt_line(s)
+                if key != prompted:
+                    prompted = key
+                    console.print(line)
                 for what, source in (("robot", robot), ("ros bridge", getattr(bridge, "bridge", None))):
                     seen[what] = _new_errors(what, source, seen[what], console)
                 time.sleep(0.2)
@@ -234,8 +275,8 @@ def register(subparsers) -> None:
     p.add_argument("--duration-s", type=float, help="stop after this long on the pipeline clock (default: until Ctrl-C)")
     p.add_argument("--method", choices=["hapsuit", "paper"], default="hapsuit", help="orientation method (default: hapsuit)")
     p.add_argument("--objects", help=f"the simulated robot's objects on the table, NAME@X,Y;... [m, base frame] "
-                   f"(default {DEFAULT_OBJECTS})")
-    p.add_argument("--targets", help="where each object should end up, NAME@X,Y;...")
+                   f"(default: the objects and targets of {DEFAULT_SCENE}, where hapsuit sim-suit's operator works)")
+    p.add_argument("--targets", help="where each object should end up, NAME@X,Y;... (default: the scene's targets)")
     p.add_argument("--record", metavar="DIR", help="write the run's MCAP recording into this folder")
     p.add_argument("--dashboard", action=argparse.BooleanOptionalAction, default=False, help="serve the dashboard")
     p.add_argument("--dashboard-port", type=int, default=8080, help="dashboard port (0: any free one)")

@@ -1,7 +1,8 @@
 """``hapsuit sim-suit``: the simulated suit as a separate process on the wire protocol.
 
-The simulated operator goes through the calibration protocol and then the pick-and-place task of
-``assets/scenes/pick_place.toml``; its seven IMU boards and two haptic boards each send from their
+The simulated operator follows the host's prompts (spec/protocol.md, "Prompt") through the
+calibration protocol and then does the pick-and-place task of ``assets/scenes/pick_place.toml``,
+pressing the clutch when asked; its seven IMU boards and two haptic boards each send from their
 own UDP socket to the host, on their own clocks, through a network with the loss, jitter,
 reordering and duplication asked for. Everything runs in Rust (``hapsuit._core.sim_suit``) on its
 own thread; see spec/sim-suit.md.
@@ -26,10 +27,12 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "sim-suit",
         help="run the simulated suit: its boards stream to a host over UDP",
-        description="Plays the simulated subject (calibration protocol, then pick-and-place with "
-                    "pinching) as one UDP sender per suit board, in the real wire format "
-                    "(spec/protocol.md, spec/sim-suit.md). Answers the host's handshake and "
-                    "reconnects when the host restarts. Prints a per-board report at the end.",
+        description="Plays the simulated operator (drawn from --seed: body, mountings, reaction, "
+                    "speed) as one UDP sender per suit board, in the real wire format "
+                    "(spec/protocol.md, spec/sim-suit.md): it does what the host's prompts ask "
+                    "(warm-up, N-, T-, F-pose, the clutch), then pick-and-place with pinching. "
+                    "Answers the host's handshake and reconnects when the host restarts. Prints a "
+                    "per-board report at the end.",
     )
     p.add_argument("--host", default="127.0.0.1", help="the host's address (default 127.0.0.1)")
     p.add_argument("--port", type=int, default=47800, help="the host's UDP port (default 47800)")
@@ -41,7 +44,8 @@ def register(subparsers) -> None:
     p.add_argument("--clock-scale", type=float, default=1.0,
                    help="simulated seconds per real second (default 1: real time)")
     p.add_argument("--duration-s", type=float, default=None,
-                   help="stop after this much simulated time (default: protocol and task, about 70 s)")
+                   help="stop after this much simulated time (default: once the operator has done its "
+                        "task, at most 600 s)")
     p.add_argument("--loss", type=float, default=0.0, help="random datagram loss, 0..1")
     p.add_argument("--burst-per-s", type=float, default=0.0, help="loss bursts per second")
     p.add_argument("--burst-ms", type=float, default=50.0, help="length of a loss burst [ms]")
@@ -111,5 +115,6 @@ def run(args: argparse.Namespace) -> int:
         for b in report["boards"]:
             print(f"{b['name']:<13}{b['board_id']:>4}{b['samples']:>9}{b['offered']:>7}{b['lost']:>6}"
                   f"{b['duplicated']:>5}{b['reordered']:>6}{b['connections']:>5}{b['rx_ok']:>6}")
-        print(f"simulated {report['duration_s']:.1f} s")
+        print(f"simulated {report['duration_s']:.1f} s; task "
+              + ("done" if report["task_done"] else "not started" if report["task_start_s"] is None else "not finished"))
     return 0

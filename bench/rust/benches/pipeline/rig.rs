@@ -32,10 +32,6 @@ use super::timed_backend::{CommandTiming, TimedBackend};
 
 pub const URDF: &str = include_str!("../../../../assets/robots/baxter/baxter.urdf");
 const SCENE: &str = include_str!("../../../../assets/scenes/pick_place.toml");
-/// The simulated operator's protocol (3 s still, 22 s warm-up, 1.5 s blend) holds the N-pose from
-/// 26.5 s; suit and pipeline start together here, so the pipeline's warm-up ends there (a shorter
-/// one can take a still moment of the blend for the N-pose, and the calibration is refused).
-const SIM_WARM_UP_S: f64 = 26.5;
 pub const KEY: [u8; 32] = *b"hapsuit pipeline benchmark key!!";
 
 /// Per board: (accepted, lost) so far.
@@ -73,7 +69,6 @@ impl Rig {
         let subject = body_for_seed(seed).0.subject;
         let scene = Scene::from_toml(SCENE).map_err(|e| e.to_string())?;
         let mut params = PipelineParams::new([arm(Side::Left, &subject), arm(Side::Right, &subject)], SimBaxterParams::default().table_z_m);
-        params.calibration.warm_up_s = SIM_WARM_UP_S;
         let period_us = (1e6 / params.rate_hz).round() as i64;
         let mut sim = SimBaxter::new(URDF, SimBaxterParams::default()).map_err(|e| e.to_string())?;
         for o in &scene.objects {

@@ -10,6 +10,7 @@ pub mod calibration;
 pub mod evaluation;
 pub mod joint_angles;
 pub mod model;
+pub mod pose_check;
 pub mod process;
 pub mod segment;
 pub mod wrist;
@@ -18,5 +19,6 @@ pub use body_solver::{arm_row, slerp_shortest, BodySolver, BodySolverParams, Sen
 pub use calibration::{Calibration, CalibrationError, CalibrationParams, PoseWindows, SensorResidual};
 pub use joint_angles::joint_angles;
 pub use model::{ArmModel, Pose};
+pub use pose_check::{check_pose, PoseCheckParams, PoseFit, PoseMismatch};
 pub use segment::{Segment, Side};
 pub use wrist::wrist_torso_m;

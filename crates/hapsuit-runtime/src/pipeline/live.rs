@@ -30,6 +30,7 @@ use super::boards::{haptic_board, haptic_side, imu_segment, side_index};
 use super::record;
 use crate::recording::{Recorder, RecordingError};
 use super::calibrate::{LiveCalibration, LiveCalibrationParams, Phase};
+use super::prompt::{prompt_now, step_name, Prompter};
 use super::sensor::SensorFilter;
 use super::teleop::Teleop;
 use crate::backend::{ArmState, RobotBackend};
@@ -194,6 +195,8 @@ pub struct Pipeline {
     last_tick_us: Option<i64>,
     /// The back end's arms (left, right): an arm not in use is never read, engaged or commanded.
     in_use: [bool; 2],
+    /// What the operator is asked for, sent to the boards that show it.
+    prompter: Prompter,
 }
 
 fn empty_arm() -> ArmState {
@@ -258,6 +261,7 @@ impl Pipeline {
             measured: [empty_arm(), empty_arm()],
             coupling: [coupling.clone(), coupling],
             last_tick_us: None,
+            prompter: Prompter::default(),
             params,
         })
     }
@@ -509,9 +513,8 @@ impl Pipeline {
         }
         if let Some(rec) = &mut self.recorder {
             // A calibration (re)started since the last tick (`calibration.start` acts only here).
-            if let (true, Phase::WarmUp { until_us }) = (self.calibration.phase != self.phase_after_tick, &self.calibration.phase) {
-                let start_us = until_us - (self.calibration.params.warm_up_s * 1e6) as i64;
-                record::event(rec, now_us, &serde_json::json!({"event": "calibration_start", "t_us": start_us}))?;
+            if let (true, Phase::WarmUp { since_us }) = (self.calibration.phase != self.phase_after_tick, &self.calibration.phase) {
+                record::event(rec, now_us, &serde_json::json!({"event": "calibration_start", "t_us": since_us}))?;
             }
             record::tick(rec, now_us, self.view.ticks)?;
         }
@@ -522,7 +525,7 @@ impl Pipeline {
         let phase_before = self.recorder.is_some().then(|| self.calibration.phase.clone());
         self.calibration.tick(now_us, &self.sensors);
         if let (Some(rec), Some(before)) = (&mut self.recorder, &phase_before) {
-            record::calibration_step(rec, now_us, before, &self.calibration.phase, self.calibration.result.as_ref())?;
+            record::calibration_step(rec, now_us, before, &self.calibration.phase, &self.calibration.events, self.calibration.result.as_ref())?;
             self.phase_after_tick.clone_from(&self.calibration.phase);
         }
         let (fault, enabled) = self.read_robot();
@@ -552,8 +555,23 @@ impl Pipeline {
         self.view.hold = self.pipeline_hold();
         self.view.hold_ticks += u64::from(self.view.hold.is_some());
         self.haptics(now_us, dt_s);
+        self.prompt(now_us)?;
         self.record_tick(now_us)?;
         self.backend.advance(dt_s);
+        Ok(())
+    }
+
+    /// What the operator is asked for now ([`super::prompt`]).
+    pub fn current_prompt(&self) -> hapsuit_proto::Prompt {
+        prompt_now(&self.calibration, Side::BOTH.map(|s| self.engagement.hold(s)))
+    }
+
+    /// Sends the prompt to the boards that show it; a change goes into the recording.
+    fn prompt(&mut self, now_us: i64) -> Result<(), PipelineError> {
+        let p = self.current_prompt();
+        if let (true, Some(rec)) = (self.prompter.tick(now_us, p, &mut self.receiver), &mut self.recorder) {
+            record::prompt(rec, now_us, step_name(p.step), p.attempt, p.sides, self.calibration.view().message.as_deref())?;
+        }
         Ok(())
     }
 

@@ -1,5 +1,5 @@
 //! The live pipeline (issue 5): which board is which ([`boards`]), each sensor's online filter
-//! ([`sensor`]), the online body solver ([`body`]), the live calibration ([`calibrate`]) and its magnetometer progress ([`magcal`]), the
+//! ([`sensor`]), the online body solver ([`body`]), the live calibration ([`calibrate`]), its magnetometer progress ([`magcal`]) and what it asks of the operator ([`prompt`]), the
 //! per-arm engagement / hold / e-stop state machine ([`engagement`]), the per-tick teleoperation step ([`teleop`]), the simulated Baxter behind the back-end trait
 //! ([`sim_backend`]), the pipeline that joins them ([`live`]), what it records ([`record`]) and its threaded loop on a UDP
 //! endpoint ([`run`]).
@@ -11,6 +11,7 @@ pub mod engagement;
 pub mod run;
 pub mod live;
 pub mod magcal;
+pub mod prompt;
 pub mod record;
 pub mod sensor;
 pub mod sim_backend;

@@ -5,7 +5,7 @@
 //! N-pose, calibration loaded) where they happened; per tick its time, the segments' orientations
 //! on `/tf`, the operator's joints and wrists, the robot's measured joints and gripper, the
 //! commands sent to it and the pinch devices' haptic signals; the live calibration's pose windows
-//! and result. Enough to replay the run ([`crate::replay`]) and to export it as a session
+//! and result, and what the operator was prompted for. Enough to replay the run ([`crate::replay`]) and to export it as a session
 //! (spec/recording.md).
 //! Topic and frame names are static: recording a per-sample or per-tick message allocates nothing
 //! here (the run's parameters, events and calibration steps are JSON text, written rarely).
@@ -18,7 +18,7 @@ use hapsuit_proto::{ImuSample, ImuSettings};
 use nalgebra::UnitQuaternion;
 
 use super::boards::side_index;
-use super::calibrate::Phase;
+use super::calibrate::{CalibrationEvent, Phase};
 use crate::recording::{FrameTransform, HapticSample, Recorder, RecordingError};
 
 /// Per segment, in the order of `Segment::ALL`.
@@ -41,6 +41,8 @@ pub const TICK_TOPIC: &str = "/hapsuit/tick";
 pub const CALIBRATION_TOPIC: &str = "/hapsuit/calibration";
 /// The robot's enabled state and back-end error, at the first tick and each tick it changed.
 pub const ROBOT_STATUS_TOPIC: &str = "/robot/status";
+/// What the pipeline asks of the operator, each time it changes (spec/recording.md).
+pub const PROMPT_TOPIC: &str = "/hapsuit/prompts";
 pub const HUMAN_TOPICS: [&str; 2] = ["/human/left/joint_states", "/human/right/joint_states"];
 pub const WRIST_TOPICS: [&str; 2] = ["/human/left/wrist", "/human/right/wrist"];
 const HUMAN_JOINTS: [&str; 7] = ["theta1", "theta2", "theta3", "theta4", "theta5", "theta6", "theta7"];
@@ -107,19 +109,20 @@ pub fn tick(rec: &mut Recorder, t_us: i64, index: u64) -> Result<(), RecordingEr
     rec.tick(TICK_TOPIC, t_us, index, "")
 }
 
-/// What the live calibration did in one tick (from phase `before` to `after` at `t_us`): a pose
-/// captured over its still window, the calibration made, or refused.
-pub fn calibration_step(rec: &mut Recorder, t_us: i64, before: &Phase, after: &Phase, result: Option<&Calibration>) -> Result<(), RecordingError> {
-    if let Phase::Capture { index, still_since_us: Some(start_us), .. } = before {
-        let advanced = match after {
-            Phase::Capture { index: i, .. } => i != index,
-            _ => true,
+/// What the live calibration did in one tick (from phase `before` to `after` at `t_us`, its
+/// `events`): the warm-up's end, a pose captured over its still window, the calibration made, or
+/// refused.
+pub fn calibration_step(rec: &mut Recorder, t_us: i64, before: &Phase, after: &Phase, events: &[CalibrationEvent], result: Option<&Calibration>) -> Result<(), RecordingError> {
+    for e in events {
+        let e = match e {
+            CalibrationEvent::WarmUp { start_us, end_us, complete } => {
+                serde_json::json!({"event": "warm_up", "start_us": start_us, "end_us": end_us, "magcal_complete": complete})
+            }
+            CalibrationEvent::Pose { pose, start_us, end_us } => {
+                serde_json::json!({"event": "pose", "pose": pose.name(), "start_us": start_us, "end_us": end_us})
+            }
         };
-        if advanced {
-            let pose = ["N", "T", "F"][*index];
-            let e = serde_json::json!({"event": "pose", "pose": pose, "start_us": start_us, "end_us": t_us});
-            rec.text(CALIBRATION_TOPIC, t_us, &e.to_string())?;
-        }
+        rec.text(CALIBRATION_TOPIC, t_us, &e.to_string())?;
     }
     let e = match (after, result) {
         (Phase::Done, Some(c)) if before != after => serde_json::json!({"event": "done", "calibration": calibration_json(c)}),
@@ -127,6 +130,13 @@ pub fn calibration_step(rec: &mut Recorder, t_us: i64, before: &Phase, after: &P
         _ => return Ok(()),
     };
     rec.text(CALIBRATION_TOPIC, t_us, &e.to_string())
+}
+
+/// What the operator is prompted for from `t_us` on (spec/recording.md): step, attempt, arms,
+/// and the console's text.
+pub fn prompt(rec: &mut Recorder, t_us: i64, step: &str, attempt: u8, sides: u8, message: Option<&str>) -> Result<(), RecordingError> {
+    let e = serde_json::json!({"step": step, "attempt": attempt, "sides": sides, "message": message});
+    rec.text(PROMPT_TOPIC, t_us, &e.to_string())
 }
 
 /// A calibration as spec/session.md's `calibration.json` (format, heading, mountings, residuals).

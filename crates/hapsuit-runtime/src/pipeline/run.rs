@@ -195,9 +195,9 @@ mod tests {
         assert_eq!(p.calibration.result, Some(saved));
         assert_eq!(p.calibration.phase, Phase::Done);
         assert!(apply(&mut p, Command::QuickN, 5).ok);
-        assert_eq!(p.calibration.phase, Phase::WarmUp { until_us: 5 });
+        assert_eq!(p.calibration.phase, Phase::WarmUp { since_us: 5 });
         assert_eq!(err(apply(&mut p, Command::QuickN, 6)), "a calibration is under way");
         assert!(apply(&mut p, Command::CalibrateStart, 10).ok);
-        assert!(matches!(p.calibration.phase, Phase::WarmUp { until_us } if until_us > 10));
+        assert_eq!(p.calibration.phase, Phase::WarmUp { since_us: 10 });
     }
 }

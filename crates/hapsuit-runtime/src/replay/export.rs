@@ -5,7 +5,7 @@
 //! `arms.csv` (the live estimates at each tick) and, when the live calibration succeeded,
 //! `calibration.json` (spec/session.md). The caller writes them (atomically).
 //!
-//! Phases: `warmup` from the (last) calibration start for the warm-up time, `N`, `T`, `F` the
+//! Phases: `warmup` the live calibration's warm-up (its start to the N-pose prompt), `N`, `T`, `F` the
 //! still windows the live calibration captured, `task` from the end of the F-pose to the last
 //! sample.
 
@@ -18,9 +18,8 @@ use hapsuit_core::session::device::DeviceSettings;
 use hapsuit_core::session::imu_csv::{write_imu_csv, ImuSeries};
 use hapsuit_core::session::meta::{Phase, SensorInfo, SessionMeta, Subject};
 
-use super::inputs::{Input, RecordedInputs};
+use super::inputs::RecordedInputs;
 use super::{read, ReplayError};
-use crate::pipeline::run::Command;
 use crate::pipeline::record::{CALIBRATION_TOPIC, DEVICE_TOPICS, HUMAN_TOPICS, IMU_TOPICS, MAG_TOPICS, WRIST_TOPICS};
 use crate::recording::{decode, Recording};
 
@@ -55,12 +54,9 @@ fn device(path: &Path, i: usize, topic: &str, v: &serde_json::Value) -> Result<D
 }
 
 /// The calibration's phases, and its result, from the recorded calibration steps and events.
-fn phases(path: &Path, rec: &Recording, inputs: &RecordedInputs, last_sample_us: i64) -> Result<(Vec<Phase>, Option<serde_json::Value>), ReplayError> {
-    let starts: Vec<i64> = inputs.inputs.iter().filter_map(|x| match x {
-        Input::Command { t_us, command: Command::CalibrateStart } => Some(*t_us),
-        _ => None,
-    }).collect();
+fn phases(path: &Path, rec: &Recording, last_sample_us: i64) -> Result<(Vec<Phase>, Option<serde_json::Value>), ReplayError> {
     let mut poses: Vec<Phase> = Vec::new();
+    let mut warm_up: Option<Phase> = None;
     let mut result = None;
     for (i, m) in rec.messages.iter().enumerate().filter(|(_, m)| m.topic == CALIBRATION_TOPIC) {
         let v = json(path, i, &m.topic, &m.data)?;
@@ -74,20 +70,22 @@ fn phases(path: &Path, rec: &Recording, inputs: &RecordedInputs, last_sample_us:
                     poses.clear();
                     result = None;
                 }
+                // A pose asked again replaces the one before.
+                poses.retain(|p| p.name != name);
                 poses.push(Phase { name, start_us, end_us });
+            }
+            Some("warm_up") => {
+                let field = |k: &str| v.get(k).and_then(|t| t.as_i64()).ok_or_else(|| bad(path, format!("message {i} on {CALIBRATION_TOPIC}: field {k}: expected an integer")));
+                warm_up = Some(Phase { name: "warmup".into(), start_us: field("start_us")?, end_us: field("end_us")? });
             }
             Some("done") => result = v.get("calibration").cloned(),
             _ => {}
         }
     }
     let mut out = Vec::new();
+    // The warm-up that ended before the poses (a quick N-pose has none).
     let first_pose = poses.first().map_or(i64::MAX, |p| p.start_us);
-    if let Some(&start) = starts.iter().rev().find(|&&s| s <= first_pose) {
-        let end = start + (inputs.run.params.calibration.warm_up_s * 1e6).round() as i64;
-        if end > start {
-            out.push(Phase { name: "warmup".into(), start_us: start, end_us: end.min(first_pose) });
-        }
-    }
+    out.extend(warm_up.filter(|w| w.end_us <= first_pose && w.end_us > w.start_us));
     let task_start = poses.iter().find(|p| p.name == "F").map(|p| p.end_us);
     out.extend(poses);
     if let Some(start) = task_start.filter(|&s| last_sample_us > s) {
@@ -142,7 +140,7 @@ pub fn export(path: &Path) -> Result<SessionExport, ReplayError> {
         return Err(bad(path, "no IMU samples (/imu/<segment>): nothing to export"));
     }
     let last_sample_us = used.iter().filter_map(|&k| series[k].t_us.last().copied()).max().unwrap_or(0);
-    let (phases, calibration) = phases(path, &rec, &inputs, last_sample_us)?;
+    let (phases, calibration) = phases(path, &rec, last_sample_us)?;
     let arm = &inputs.run.params.human[0];
     let meta = SessionMeta {
         subject: Subject {

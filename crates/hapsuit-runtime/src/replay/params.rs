@@ -5,7 +5,7 @@
 //! The parameters' `Debug` text is kept too: a replay compares it with the parameters it rebuilt,
 //! which shows a field this file does not know (added since) instead of replaying without it.
 
-use hapsuit_core::arm::{ArmModel, CalibrationParams, Side};
+use hapsuit_core::arm::{ArmModel, CalibrationParams, PoseCheckParams, Side};
 use hapsuit_core::haptics::{CouplingMethod, FingerGripperMap, ReflectParams};
 use hapsuit_core::orientation::{ParamValue, Params};
 use hapsuit_core::timing::ClockSyncParams;
@@ -80,8 +80,9 @@ pub fn to_json(p: &PipelineParams, session_seed: u32, key_id: &str, ticks_before
                                      "max_drift_ppm": c.sync.max_drift_ppm, "max_round_trip_us": c.sync.max_round_trip_us}},
             "stats": {"sequence_bits": s.sequence_bits, "sequence_window": s.sequence_window, "rate_window_us": s.rate_window_us},
         },
-        "calibration": {"warm_up_s": cal.warm_up_s, "window_s": cal.window_s, "still_rad_s": cal.still_rad_s,
-                        "max_pose_misfit_deg": cal.fit.max_pose_misfit_deg},
+        "calibration": {"warm_up_max_s": cal.warm_up_max_s, "warm_up_motion_s": cal.warm_up_motion_s, "window_s": cal.window_s, "still_rad_s": cal.still_rad_s,
+                        "pose_timeout_s": cal.pose_timeout_s, "max_attempts": cal.max_attempts,
+                        "pose_tolerance_deg": cal.check.tolerance_deg, "max_pose_misfit_deg": cal.fit.max_pose_misfit_deg},
         "human": [arm_json(&p.human[0]), arm_json(&p.human[1])],
         "table_z_m": p.table_z_m,
         "engage_after_calibration": p.engage_after_calibration,
@@ -221,9 +222,13 @@ pub fn from_json(text: &str) -> Result<RecordedRun, String> {
         filter_params: filter_params(&root)?,
         receiver,
         calibration: LiveCalibrationParams {
-            warm_up_s: cal.f64("warm_up_s")?,
+            warm_up_max_s: cal.f64("warm_up_max_s")?,
+            warm_up_motion_s: cal.f64("warm_up_motion_s")?,
             window_s: cal.f64("window_s")?,
             still_rad_s: cal.f64("still_rad_s")?,
+            pose_timeout_s: cal.f64("pose_timeout_s")?,
+            max_attempts: cal.narrow("max_attempts")?,
+            check: PoseCheckParams { tolerance_deg: cal.f64("pose_tolerance_deg")? },
             fit: CalibrationParams { max_pose_misfit_deg: cal.f64("max_pose_misfit_deg")? },
         },
         human: [arm_from(&human[0])?, arm_from(&human[1])?],
@@ -286,7 +291,11 @@ mod tests {
         p.receiver.board_clock.ping_interval_us = 150_000;
         p.receiver.board_clock.sync.max_drift_ppm = 123.456;
         p.receiver.stats.rate_window_us = 2_000_000;
-        p.calibration.warm_up_s = 25.0;
+        p.calibration.warm_up_max_s = 75.0;
+        p.calibration.warm_up_motion_s = 15.0;
+        p.calibration.pose_timeout_s = 12.0;
+        p.calibration.max_attempts = 5;
+        p.calibration.check.tolerance_deg = 20.0;
         p.calibration.still_rad_s = 0.2;
         p.calibration.fit.max_pose_misfit_deg = 12.5;
         p.engage_after_calibration = true;

@@ -14,10 +14,19 @@ use super::body::BodyState;
 use super::motion::min_jerk;
 use super::scenario::{ArmsAndTrunk, Scenario};
 
+/// What the body does during a stage.
 #[derive(Clone, Debug)]
-enum Motion {
+pub enum Motion {
     Hold(BodyState),
-    Moving(ArmsAndTrunk),
+    /// A motion in its own time, which starts `offset_s` into it at the stage's start.
+    Moving { motion: ArmsAndTrunk, offset_s: f64 },
+}
+
+impl Motion {
+    /// A motion from its own time 0.
+    pub fn moving(motion: ArmsAndTrunk) -> Motion {
+        Motion::Moving { motion, offset_s: 0.0 }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -34,7 +43,7 @@ impl Stage {
     fn at(&self, t: f64) -> BodyState {
         match &self.motion {
             Motion::Hold(s) => *s,
-            Motion::Moving(m) => m.at(t - self.start_s),
+            Motion::Moving { motion, offset_s } => motion.at(t - self.start_s + offset_s),
         }
     }
 }
@@ -53,7 +62,7 @@ pub struct Timeline {
     pub calibration_heading_rad: f64,
 }
 
-fn pose_state(pose: Pose, heading_rad: f64, p0: Vector3<f64>) -> BodyState {
+pub fn pose_state(pose: Pose, heading_rad: f64, p0: Vector3<f64>) -> BodyState {
     BodyState {
         trunk_heading_rad: heading_rad,
         trunk_pitch_rad: 0.0,
@@ -89,13 +98,35 @@ impl Timeline {
             t += blend_s + dur;
         };
         push("still", STILL_S, 0.0, Motion::Hold(pose_state(Pose::N, psi0, p0)));
-        push("warmup", WARMUP_S, 0.0, Motion::Moving(ArmsAndTrunk::warmup(rng, psi0, p0, WARMUP_S)));
+        push("warmup", WARMUP_S, 0.0, Motion::moving(ArmsAndTrunk::warmup(rng, psi0, p0, WARMUP_S)));
         push("N", POSE_S, BLEND_S, Motion::Hold(pose_state(Pose::N, psi, p0)));
         push("T", POSE_S, BLEND_S, Motion::Hold(pose_state(Pose::T, psi, p0)));
         push("F", POSE_S, BLEND_S, Motion::Hold(pose_state(Pose::F, psi, p0)));
         let task = task(rng, psi, p0, task_s + BLEND_S);
-        push("task", task_s, BLEND_S, Motion::Moving(task));
+        push("task", task_s, BLEND_S, Motion::moving(task));
         Timeline { stages, calibration_heading_rad: psi }
+    }
+
+    /// A timeline that starts holding `first` and goes on as it is told ([`Timeline::then`]),
+    /// as the simulated operator decides.
+    pub fn open(phase: &'static str, first: BodyState, calibration_heading_rad: f64) -> Timeline {
+        Timeline { stages: vec![Stage { phase, start_s: 0.0, end_s: f64::INFINITY, blend_s: 0.0, motion: Motion::Hold(first) }], calibration_heading_rad }
+    }
+
+    /// From `start_s` on (no earlier than the newest stage's start), blends over `blend_s` into
+    /// `motion`, which goes on until the next stage; the stage before ends at `start_s`. Its
+    /// phase window begins after the blend.
+    pub fn then(&mut self, phase: &'static str, start_s: f64, blend_s: f64, motion: Motion) {
+        let last = self.stages.last_mut().expect("a timeline has a stage");
+        let start_s = start_s.max(last.start_s + last.blend_s);
+        last.end_s = start_s;
+        self.stages.push(Stage { phase, start_s, end_s: f64::INFINITY, blend_s, motion });
+    }
+
+    /// The motion in effect at `t` (the newest stage begun by then) and its start [s].
+    pub fn motion_at(&self, t: f64) -> (&Motion, f64) {
+        let stage = self.stages.iter().rev().find(|s| s.start_s <= t).unwrap_or(&self.stages[0]);
+        (&stage.motion, stage.start_s)
     }
 
     pub fn duration_s(&self) -> f64 {

@@ -170,6 +170,42 @@ impl ArmsAndTrunk {
         }
     }
 
+    /// A pose held by a person: the joints at `q_rad` (left, right: the arms' own θ1..θ7), the
+    /// trunk upright at `heading_rad`, `p0_m`, all swaying slowly by about `sway_rad` (a person
+    /// never stands perfectly still).
+    pub fn held<R: rand::Rng>(rng: &mut R, q_rad: [[f64; 7]; 2], heading_rad: f64, p0_m: Vector3<f64>, sway_rad: f64) -> Self {
+        let joints = std::array::from_fn(|k| {
+            // `at` mirrors the right arm's θ1, θ2: store them mirrored so it gives them back.
+            std::array::from_fn(|j| Joint::Sines(mirror(q_rad[k], k == 1)[j], sines(rng, sway_rad, 0.1, 0.4, 2)))
+        });
+        ArmsAndTrunk {
+            joints,
+            heading_rad,
+            heading_sines: sines(rng, 0.5 * sway_rad, 0.05, 0.2, 1),
+            turn_rad: 0.0,
+            turn_s: 0.0,
+            pitch: sines(rng, 0.5 * sway_rad, 0.1, 0.3, 1),
+            roll: sines(rng, 0.5 * sway_rad, 0.1, 0.3, 1),
+            sway: [sines(rng, 0.005, 0.1, 0.3, 1), sines(rng, 0.005, 0.1, 0.3, 1), Sines::default()],
+            p0_m,
+            envelope_s: 0.0,
+            duration_s: f64::INFINITY,
+        }
+    }
+
+    /// The same motion placed at `heading_rad` and `p0_m` (a task scripted before the operator
+    /// knew where it would stand).
+    pub fn placed(mut self, heading_rad: f64, p0_m: Vector3<f64>) -> Self {
+        self.heading_rad = heading_rad;
+        self.p0_m = p0_m;
+        self
+    }
+
+    /// The trunk's heading this motion starts from [rad].
+    pub fn heading_rad(&self) -> f64 {
+        self.heading_rad
+    }
+
     /// The warm-up: large turns of every segment about all axes (for the magnetometer
     /// calibration), the trunk turning round once and bending; starts and ends in the N-pose.
     pub fn warmup<R: rand::Rng>(rng: &mut R, heading_rad: f64, p0_m: Vector3<f64>, duration_s: f64) -> Self {
