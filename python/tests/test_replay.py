@@ -139,10 +139,12 @@ def test_export_makes_a_session_that_process_reads(stepped, work, capsys):
         out = work / f"processed-{len(args)}"
         assert main(["process", str(session), "--out", str(out), *args]) == 0
         capsys.readouterr()
-        # The batch estimates (paper's filter, smoothed) against the live ones over the task.
+        # The batch estimates (process's default method, smoothed) against the live ones over the
+        # task. Measured 9-13 mm p95 (paper's method 7-10 mm); 149-213 mm before the offline pass
+        # started from the still phase and took the hard iron from the whole session.
         for arm in _core.evaluate_arms((out / "arms.csv").read_bytes(), (session / "arms.csv").read_bytes(), start, end):
             print(f"{name}: {arm['side']} wrist batch vs live p95 {arm['wrist_p95_m'] * 1000:.0f} mm over {arm['samples']}")
-            assert arm["samples"] > 1000 and arm["wrist_p95_m"] < 0.08, arm
+            assert arm["samples"] > 1000 and arm["wrist_p95_m"] < 0.03, arm
     # Exported again: the folder is replaced whole.
     (session / "stale.txt").write_text("x")
     assert main(["export", str(stepped), "--session", str(session)]) == 0
