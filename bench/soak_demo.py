@@ -1,12 +1,13 @@
 """``make soak-demo``: every operator, and the README's live commands, many times.
 
-1. ``hapsuit demo --seed N`` for seeds 1..30 (each a different simulated operator: body, mountings,
-   reaction time, speed, precision), on the scaled clock: how many placed all three objects, and
+1. ``hapsuit demo --seed N`` for 30 seeds from ``--first-seed`` (each a different simulated operator
+   drawn at random from its seed: body, mountings, reaction time, speed, precision), on the scaled clock: how many placed all three objects, and
    for each one that did not, which object and why (the demo's own summary).
 2. The README's ``hapsuit run`` + ``hapsuit sim-suit`` commands, 10 times without and 10 times with
    the dashboard (``python/tests/readme_live.py``): how many calibrated and placed all three.
 
-Exits 1 unless every run succeeded. ``--seeds``, ``--readme-runs``, ``--clock-scale`` change it.
+Exits 1 unless every run succeeded. ``--seeds``, ``--first-seed``, ``--readme-runs``,
+``--clock-scale`` change it.
 """
 
 from __future__ import annotations
@@ -49,7 +50,8 @@ def demo(seed: int, scale: float, folder: Path) -> tuple[bool, str]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--seeds", type=int, default=30)
+    ap.add_argument("--seeds", type=int, default=30, help="how many demo seeds (default 30)")
+    ap.add_argument("--first-seed", type=int, default=1, help="the first of them (default 1)")
     ap.add_argument("--readme-runs", type=int, default=10)
     ap.add_argument("--clock-scale", type=float, default=3.0)
     args = ap.parse_args()
@@ -57,7 +59,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix="hapsuit-soak-") as tmp:
         folder = Path(tmp)
         ok = 0
-        for seed in range(1, args.seeds + 1):
+        for seed in range(args.first_seed, args.first_seed + args.seeds):
             good, line = demo(seed, args.clock_scale, folder)
             ok += good
             print(f"demo seed {seed:2d}: {'ok  ' if good else 'FAIL'} {line}", flush=True)

@@ -140,6 +140,8 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
     let mut buf = [0u8; 2048];
     let mut t_us: i64 = 0;
     let mut done_at_us: Option<i64> = None;
+    // The host's send time of the newest prompt shown [µs, host clock].
+    let mut newest_prompt_us: Option<u64> = None;
     while t_us <= end_us && !stop.load(Ordering::Relaxed) {
         if config.duration_s.is_none() && done_at_us.is_some_and(|d| t_us >= d + (AFTER_TASK_S * 1e6) as i64) {
             break;
@@ -183,7 +185,12 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
                         b.report.setpoints += 1;
                         None
                     }
-                    Payload::Prompt(p) if i >= 7 => {
+                    // The operator reads the newest prompt of either hand's board: one sent
+                    // before another that was already shown (delayed, reordered, or the other
+                    // board's) is stale and ignored, or a late press_clutch would toggle an arm
+                    // just engaged.
+                    Payload::Prompt(p) if i >= 7 && newest_prompt_us.is_none_or(|t| packet.header.t_us > t) => {
+                        newest_prompt_us = Some(packet.header.t_us);
                         world.operator.hear(t * 1e-6, ask(&p));
                         None
                     }

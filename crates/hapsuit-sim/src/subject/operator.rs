@@ -32,6 +32,9 @@ pub const CLUTCH_PRESS_S: f64 = 0.3;
 /// Standing still from the start at least this long before doing anything asked [s] (SPEC.md:
 /// still ≥ 2 s).
 const STILL_FIRST_S: f64 = 3.0;
+/// A hold is shown this long after the robot's arm stopped following [s]: stale data is seen
+/// after the pipeline's 100 ms, within a 10 ms tick, and the prompt takes a network's delay.
+const HOLD_SHOWN_AFTER_S: f64 = 0.12;
 /// One warm-up round [s].
 const WARM_UP_ROUND_S: f64 = 22.0;
 
@@ -202,9 +205,10 @@ impl Operator {
         }
         self.heard = ask;
         if let (Some(u), Ask::Wait | Ask::PressClutch(_)) = (self.task_u(t_s), ask) {
-            // The robot stopped following a little before this was shown (stale data is
-            // seen after 100 ms): that is where it stands.
-            self.stopped_u_s.get_or_insert((u - 0.3).max(0.0));
+            // The robot stopped following a little before this was shown: that is where it
+            // stands, and where the hand must be when the clutch engages it again (the
+            // clutch keeps any difference as an offset for the rest of the task).
+            self.stopped_u_s.get_or_insert((u - HOLD_SHOWN_AFTER_S).max(0.0));
         }
         let mut due = t_s + self.reaction_s();
         if self.state == State::Standing {
