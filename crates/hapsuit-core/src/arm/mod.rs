@@ -13,6 +13,7 @@ pub mod girdle;
 pub mod joint_angles;
 pub mod joint_centre;
 pub mod model;
+pub mod pose_check;
 pub mod process;
 pub mod segment;
 pub mod wrist;
@@ -21,5 +22,6 @@ pub use body_solver::{arm_row, arm_row_with, slerp_shortest, BodySolver, BodySol
 pub use calibration::{Calibration, CalibrationError, CalibrationParams, PoseWindows, SensorResidual};
 pub use joint_angles::joint_angles;
 pub use model::{ArmModel, Pose};
+pub use pose_check::{check_pose, PoseCheckParams, PoseFit, PoseMismatch};
 pub use segment::{Segment, Side};
 pub use wrist::{wrist_torso_m, ArmGeometry};
