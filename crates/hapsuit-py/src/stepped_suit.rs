@@ -166,16 +166,18 @@ impl PySteppedSuit {
 
     /// One 10 ms step: the operator's arms at `q_left_rad`, `q_right_rad` (θ1..θ7, SPEC.md's arm
     /// model), fingers aiming at `finger_intent_m` [left, right] on the pinch devices, and the
-    /// clutch buttons `clutch_down` [left, right]; then the pipeline's tick. Returns what the
+    /// clutch buttons `clutch_down` [left, right], the trunk turned by `trunk_turn_rad` from the
+    /// operator's heading (the warm-up's turn on the spot); then the pipeline's tick. Returns what the
     /// operator can tell from the suit and the dashboard: the calibration's `phase`, each arm's
     /// `engaged`, `hold` (why the robot holds, None while driven), each finger's distance
     /// `x_f_m` and the force the pinch device pushes it with `finger_force_n`.
-    fn step<'py>(&mut self, py: Python<'py>, q_left_rad: [f64; 7], q_right_rad: [f64; 7], finger_intent_m: [f64; 2], clutch_down: [bool; 2]) -> PyResult<Bound<'py, PyDict>> {
+    #[pyo3(signature = (q_left_rad, q_right_rad, finger_intent_m, clutch_down, trunk_turn_rad = 0.0))]
+    fn step<'py>(&mut self, py: Python<'py>, q_left_rad: [f64; 7], q_right_rad: [f64; 7], finger_intent_m: [f64; 2], clutch_down: [bool; 2], trunk_turn_rad: f64) -> PyResult<Bound<'py, PyDict>> {
         self.step += 1;
         let t_rel_us = self.step * TICK_US;
         let t_us = T0_US + t_rel_us;
         let state = BodyState {
-            trunk_heading_rad: self.heading_rad,
+            trunk_heading_rad: self.heading_rad + trunk_turn_rad,
             trunk_pitch_rad: 0.0,
             trunk_roll_rad: 0.0,
             p_torso_earth_m: Vector3::new(0.0, 0.0, 1.4),

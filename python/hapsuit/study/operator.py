@@ -27,6 +27,10 @@ TIP_CLEARANCE_M = 0.015
 PLACE_ABOVE_M, SET_DOWN_S = 0.03, 2.0
 #: Time to move between calibration poses [s] (a deliberate posture change).
 POSE_MOVE_S = 1.5
+#: One round of the warm-up's motion [s]: SPEC.md's warm-up asks for 20 s of motion with every
+#: sensor turned every way (the magnetometer calibration), which the pipeline counts; the
+#: operator repeats rounds while it still asks for the warm-up.
+WARM_UP_ROUND_S = 12.0
 #: The working arm's pose when the operator engages (θ3 shoulder flexion, θ4 elbow flexion) [rad].
 READY_Q_RAD = np.array([0.0, 0.0, 0.6, 1.2, 0.0, 0.0, 0.0])
 #: A hand place farther than this from where the arm can reach makes the operator re-index
@@ -56,6 +60,7 @@ class OperatorModel:
         self.q = {s: np.array(_core.arm_pose_joint_angles("N", s)) for s in ("left", "right")}
         self.finger = FINGER_OPEN_M
         self.clutch = False
+        self.trunk_turn_rad = 0.0  # the trunk turned on the spot from the operator's heading (warm-up)
         self.gain = 1.0  # what the operator believes the robot's scale is; learnt by watching
         self.t_s = 0.0
         self.task_started_s: float | None = None
@@ -82,7 +87,7 @@ class OperatorModel:
         clutch = [False, False]
         k = 0 if self.side == "left" else 1
         fingers[k], clutch[k] = self.finger, self.clutch
-        return (list(self.q["left"]), list(self.q["right"]), fingers, clutch)
+        return (list(self.q["left"]), list(self.q["right"]), fingers, clutch, self.trunk_turn_rad)
 
     # --- what they perceive ---
     def glance(self) -> Seen:
@@ -177,15 +182,43 @@ class OperatorModel:
         self.task_started_s = self.t_s
         yield from self.pick_and_place()
 
+    def warm_up(self):
+        """One round of the warm-up, from the N-pose back to it: both arms swung between the
+        N-, T- and F-poses with the elbow, forearm and wrist turning, while the person turns once
+        on the spot, so every sensor turns every way (each weight is whole cycles of the round)."""
+        n = int(round(WARM_UP_ROUND_S / TICK_S))
+        pose = {p: {s: np.array(_core.arm_pose_joint_angles(p, s)) for s in ("left", "right")} for p in "NTF"}
+        for i in range(1, n + 1):
+            u = i / n
+            a = 0.5 * (1.0 - np.cos(2 * np.pi * 2 * u))   # toward T, twice
+            b = 0.5 * (1.0 - np.cos(2 * np.pi * 3 * u))   # toward F, three times
+            for s in ("left", "right"):
+                q = pose["N"][s] + (pose["T"][s] - pose["N"][s]) * a + (pose["F"][s] - pose["N"][s]) * b * (1.0 - a)
+                q[3] += 0.6 * (1.0 - np.cos(2 * np.pi * 4 * u))   # elbow flexion, up to 1.2 rad
+                q[4] += 0.6 * np.sin(2 * np.pi * 5 * u)           # pronation
+                q[5] += 0.4 * np.sin(2 * np.pi * 6 * u)           # wrist
+                q[6] += 0.3 * np.sin(2 * np.pi * 7 * u)
+                self.q[s] = q
+            self.trunk_turn_rad = 2 * np.pi * min_jerk(u)
+            yield
+        self.trunk_turn_rad = 0.0  # a whole turn: facing as before
+
     def calibrate(self):
-        """Follows the dashboard's calibration prompts: the pose each one names, reached a
-        reaction time after it appears; gives up if the calibration is refused."""
-        poses = {"warm_up": "N", "n": "N", "t": "T", "f": "F", "idle": "N"}
+        """Follows the dashboard's calibration prompts: warms up (moving) while asked to, then
+        the pose each prompt names, reached a reaction time after it appears; gives up if the
+        calibration is refused."""
+        poses = {"n": "N", "t": "T", "f": "F", "idle": "N"}
         held = "N"
-        for _ in range(int(120 / TICK_S)):
+        for _ in range(int(240 / TICK_S)):
             phase = self.feedback.get("phase", "idle")
             if phase in ("done", "refused"):
                 return
+            if phase == "warm_up":
+                if held != "warm_up":
+                    yield from self.wait(self.op.reaction_s)
+                    held = "warm_up"
+                yield from self.warm_up()
+                continue
             want = poses.get(phase, held)
             if want != held:
                 yield from self.wait(self.op.reaction_s)

@@ -94,7 +94,7 @@ def run_trial(operator: Operator, placement: Placement, side: str = "right", rec
     feedback = {"phase": "idle", "engaged": [False, False], "finger_force_n": [0.0, 0.0], "calibrated": False}
     drops, peak_force, was_near = 0, 0.0, False
     frames = []
-    max_steps = int((60.0 + GIVE_UP_S) / TICK_S)
+    max_steps = int((120.0 + GIVE_UP_S) / TICK_S)  # the calibration (a warm-up of 20 s of motion, three poses), then the task
     for _ in range(max_steps):
         tip = fingertip_m(robot, side)
         obj = robot.object_position_m(placement.name)
