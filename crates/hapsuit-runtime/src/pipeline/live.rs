@@ -416,6 +416,7 @@ impl Pipeline {
                         self.session[seg.index()] = packet.header.session;
                         self.sensors[seg.index()].restart();
                     }
+                    self.sensors[seg.index()].set_full_scale(&imu.settings);
                     let newest_board = imu.samples.as_slice().last().map_or(0, |s| s.t_us);
                     let mut used = false;
                     for s in imu.samples_si() {

@@ -4,7 +4,7 @@
 //! interpolation, and flags a disturbed magnetic field.
 
 use hapsuit_core::orientation::{Estimator, OrientationEstimator};
-use hapsuit_proto::ImuSample;
+use hapsuit_proto::{AccelRange, GyroRange, ImuSample, ImuSettings};
 use nalgebra::{UnitQuaternion, Vector3};
 
 /// The local field's magnitude is taken as undisturbed within these bounds [µT] (the earth's
@@ -36,6 +36,8 @@ pub struct SensorFilter {
     pub mag_disturbed: bool,
     pub mag_norm_ut: Option<f64>,
     pub samples: u64,
+    /// The device's full scales the estimator was last told (the packets state them).
+    full_scale: Option<(GyroRange, AccelRange)>,
 }
 
 impl SensorFilter {
@@ -49,6 +51,18 @@ impl SensorFilter {
             mag_disturbed: false,
             mag_norm_ut: None,
             samples: 0,
+            full_scale: None,
+        }
+    }
+
+    /// The board's ranges as its packet states them: a reading at full scale is clipped, which
+    /// the estimator treats as a rotation it does not know (issue 13, item 3); told to it when
+    /// they change, before the packet's samples are fed.
+    pub fn set_full_scale(&mut self, settings: &ImuSettings) {
+        let ranges = (settings.gyro_range, settings.accel_range);
+        if self.full_scale != Some(ranges) {
+            self.full_scale = Some(ranges);
+            self.estimator.set_full_scale(settings.gyro_range.range_rad_s(), settings.accel_range.range_m_s2());
         }
     }
 
@@ -100,6 +114,24 @@ mod tests {
 
     fn sample(t_us: u64, mag_ut: Option<[f64; 3]>) -> ImuSample {
         ImuSample { t_us, gyr_rad_s: [0.0, 0.0, 0.5], acc_m_s2: [0.0, 0.0, 9.81], mag_ut, temp_c: 20.0, mag_overflow: false }
+    }
+
+    /// Two samples at 250 °/s: clipped on a ±250 °/s board (the filter's recovery starts), a
+    /// rate like any other on a ±2000 °/s one.
+    #[test]
+    fn the_packets_full_scale_decides_what_is_clipped() {
+        let unknown = |gyro_range: GyroRange| {
+            let mut f = SensorFilter::new(build(Method::Hapsuit, &Params::new()).unwrap());
+            f.set_full_scale(&ImuSettings { gyro_range, ..ImuSettings::default() });
+            let rate = GyroRange::Dps250.range_rad_s();
+            for k in 0..3u64 {
+                let s = ImuSample { gyr_rad_s: [rate, 0.0, 0.0], ..sample(1_000 + 10_000 * k, None) };
+                assert!(f.feed(&s, k as i64));
+            }
+            f.estimator().diagnostics().hapsuit.expect("hapsuit's counts").rotation_unknown
+        };
+        assert!(unknown(GyroRange::Dps250) >= 1);
+        assert_eq!(unknown(GyroRange::Dps2000), 0);
     }
 
     #[test]
