@@ -48,6 +48,10 @@ pub fn prompt_now(calibration: &LiveCalibration, holds: [Option<HoldReason>; 2])
     let (step, sides) = match &calibration.phase {
         Phase::Idle if calibration.result.is_none() => (PromptStep::Idle, 0),
         Phase::Refused(_) if calibration.result.is_none() => (PromptStep::Wait, 0),
+        // Nothing followed and an arm holds for a reason its clutch cannot clear (its data went
+        // stale): wait, even if the other arm could be engaged — the operator of the held arm
+        // must not read a press_clutch for the other as "teleoperating".
+        _ if engaged == 0 && blocked != 0 => (PromptStep::Wait, blocked),
         _ if clutch != 0 => (PromptStep::PressClutch, clutch),
         _ if engaged != 0 => (PromptStep::Teleoperate, engaged),
         _ => (PromptStep::Wait, blocked),
@@ -117,6 +121,10 @@ mod tests {
         // Nothing the operator can do: wait, naming the arms that hold.
         assert_eq!(prompt_now(&c, [Some(EmergencyStop); 2]), prompt(PromptStep::Wait, both));
         assert_eq!(prompt_now(&c, [Some(NotInUse), Some(Stale(Segment::ALL[6]))]), prompt(PromptStep::Wait, SIDE_RIGHT));
+        // One arm's data stale and nothing engaged: wait, not the other arm's clutch; with the
+        // other arm engaged, the stale one is asked for once its data is back.
+        assert_eq!(prompt_now(&c, [Some(AwaitingClutch), Some(Stale(Segment::ALL[6]))]), prompt(PromptStep::Wait, SIDE_RIGHT));
+        assert_eq!(prompt_now(&c, [None, Some(Stale(Segment::ALL[6]))]), prompt(PromptStep::Teleoperate, SIDE_LEFT));
         // Before any calibration: idle, whatever the arms.
         let fresh = LiveCalibration::new(LiveCalibrationParams::default());
         assert_eq!(prompt_now(&fresh, [Some(AwaitingClutch); 2]), prompt(PromptStep::Idle, 0));

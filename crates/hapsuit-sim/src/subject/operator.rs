@@ -138,6 +138,8 @@ pub struct Operator {
     stopped_u_s: Option<f64>,
     /// Task time of the newest press [s]: where the robot engaged, if it saw the press.
     press_u_s: f64,
+    /// Told it teleoperates since its last press, and not told since that the robot holds.
+    following: bool,
     rng: XorShiftRng,
 }
 
@@ -148,7 +150,7 @@ impl Operator {
         let p0_m = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(1.35..1.5));
         let timeline = Timeline::open("still", pose_state(Pose::N, psi0, p0_m), psi0);
         let rng = XorShiftRng::seed_from_u64(rng.random());
-        Operator { traits, timeline, task, state: State::Standing, heard: Ask::Idle, plans: vec![], p0_m, held: None, presses: vec![], task_start_s: None, stopped_u_s: None, press_u_s: 0.0, rng }
+        Operator { traits, timeline, task, state: State::Standing, heard: Ask::Idle, plans: vec![], p0_m, held: None, presses: vec![], task_start_s: None, stopped_u_s: None, press_u_s: 0.0, following: false, rng }
     }
 
     fn reaction_s(&mut self) -> f64 {
@@ -204,11 +206,16 @@ impl Operator {
             return;
         }
         self.heard = ask;
-        if let (Some(u), Ask::Wait | Ask::PressClutch(_)) = (self.task_u(t_s), ask) {
-            // The robot stopped following a little before this was shown: that is where it
-            // stands, and where the hand must be when the clutch engages it again (the
-            // clutch keeps any difference as an offset for the rest of the task).
-            self.stopped_u_s.get_or_insert((u - HOLD_SHOWN_AFTER_S).max(0.0));
+        match (self.task_u(t_s), ask) {
+            (Some(u), Ask::Wait | Ask::PressClutch(_)) if self.following => {
+                // The robot stopped following a little before this was shown: that is where it
+                // stands, and where the hand must be when the clutch engages it again (the
+                // clutch keeps any difference as an offset for the rest of the task).
+                self.stopped_u_s.get_or_insert((u - HOLD_SHOWN_AFTER_S).max(0.0));
+                self.following = false;
+            }
+            (_, Ask::Teleoperate) => self.following = true,
+            _ => {}
         }
         let mut due = t_s + self.reaction_s();
         if self.state == State::Standing {
@@ -289,6 +296,9 @@ impl Operator {
                 }
             }
             Plan::React(Ask::PressClutch(_)) => match self.state {
+                // A hold before the robot ever followed: the press planned at the task's start
+                // place still comes.
+                State::Tasking { .. } if self.plans.iter().any(|(_, p)| *p == Plan::Press) => {}
                 State::Tasking { .. } | State::Recovering { .. } => self.recover(start),
                 State::Finished => {}
                 _ => {
@@ -296,13 +306,16 @@ impl Operator {
                     let motion = self.task.motion.clone().placed(heading, self.p0_m);
                     self.timeline.then("task", start, self.traits.move_s, Motion::moving(motion));
                     self.task_start_s = Some(start);
+                    self.press_u_s = self.task.clutch_press_s;
                     self.state = State::Tasking { start_s: start, u0_s: 0.0 };
                     self.plans.push((start + self.task.clutch_press_s, Plan::Press));
                 }
             },
+            // The robot stopped following: the hand back to where it stopped, to wait there.
             Plan::React(Ask::Wait) if matches!(self.state, State::Tasking { .. }) => {
-                let u = self.stopped_u_s.unwrap_or(0.0);
-                self.go_to_task_place(start, u);
+                if let Some(u) = self.stopped_u_s {
+                    self.go_to_task_place(start, u);
+                }
             }
             Plan::React(_) => {}
             Plan::Fidget(pose) if self.state == State::Posing(pose) => {
@@ -423,6 +436,25 @@ mod tests {
             // Within the pose error and sway (and any shift done by then), never exact.
             assert!(off > 1e-5 && off < 2f64.to_radians(), "seed {seed}: {off}");
         }
+    }
+
+    #[test]
+    fn a_hold_before_the_first_press_leaves_the_planned_press_at_the_start_place() {
+        let mut op = operator(3);
+        run(&mut op, 0.0, 4.0, Some(Ask::Pose(Pose::F, 1)));
+        run(&mut op, 4.0, 4.0, Some(Ask::PressClutch([true, true])));
+        let mut t = 4.0;
+        while op.task_start_s.is_none() {
+            op.step(t);
+            t += 0.001;
+        }
+        let start = op.task_start_s.unwrap();
+        // The data goes stale on the way to the start place, and comes back: wait, then the
+        // clutch asked again, all before the planned press.
+        run(&mut op, t, start + 0.3, Some(Ask::Wait));
+        run(&mut op, start + 0.3, start + 3.0, Some(Ask::PressClutch([false, true])));
+        assert_eq!(op.presses.len(), 1, "{:?}", op.presses);
+        assert!((op.presses[0].0 - start - 1.0).abs() < 0.002, "{:?}", op.presses);
     }
 
     #[test]
