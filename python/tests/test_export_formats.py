@@ -201,12 +201,12 @@ def test_opensense_tables_read_by_opensim(recording, recorded, tmp_path):
             assert g[1] == pytest.approx(9.81, abs=0.3) and abs(g[0]) < 0.6 and abs(g[2]) < 0.6, (labels[k], times[i], g)
 
 
-def _upper_body_model(lengths: dict) -> opensim.Model:
+def _upper_body_model(lengths: dict, heading_rad: float) -> opensim.Model:
     """An upper-body model of the recorded operator in OpenSim's conventions (X forward, Y up, Z
-    right; every coordinate 0: standing, arms hanging, the N-pose), its bodies named as OpenSense
-    names IMUs (torso, humerus_r, radius_r, hand_r, ...): torso free in ground, ball shoulders,
-    elbow flexion a pin about Z (positive: the forearm swings forward), forearm rotation a pin
-    about the forearm's Y, ball wrists."""
+    right; its default pose: standing, arms hanging, the N-pose, facing ``heading_rad`` from
+    north), its bodies named as OpenSense names IMUs (torso, humerus_r, radius_r, hand_r, ...):
+    torso free in ground, ball shoulders, elbow flexion a pin about Z (positive: the forearm
+    swings forward), forearm rotation a pin about the forearm's Y, ball wrists."""
     m = opensim.Model()
     m.setName("hapsuit_upper_body")
     zero = opensim.Vec3(0.0)
@@ -224,6 +224,8 @@ def _upper_body_model(lengths: dict) -> opensim.Model:
 
     torso = body("torso")
     joint(opensim.FreeJoint, "ground_torso", m.getGround(), zero, torso)
+    # The heading about OpenSim's Y (up) is the heading about NWU's z: both turn north to west.
+    m.getJointSet().get("ground_torso").upd_coordinates(1).setDefaultValue(heading_rad)
     for side, sign in (("r", 1.0), ("l", -1.0)):
         humerus, ulna, radius, hand = (body(f"{n}_{side}") for n in ("humerus", "ulna", "radius", "hand"))
         joint(opensim.BallJoint, f"shoulder_{side}", torso, opensim.Vec3(0.0, 0.0, sign * lengths["shoulder_width_m"] / 2), humerus)
@@ -238,7 +240,12 @@ def _upper_body_model(lengths: dict) -> opensim.Model:
 
 def test_opensense_imu_inverse_kinematics_gives_our_elbow_flexion(recording, recorded, tmp_path):
     """OpenSense on our tables: IMUPlacer over the live calibration's N-pose (the model's default
-    pose), then IMUInverseKinematicsTool over the task; its elbow flexion against our θ4."""
+    pose, facing the operator's heading then: the placer takes the model's default pose as the
+    bodies' orientations, and an operator facing elsewhere would turn every sensor's placement
+    about the vertical, the elbow's axis with it), then IMUInverseKinematicsTool over the task;
+    its elbow flexion against our θ4. The heading is the calibration's ψ: OpenSense's own
+    heading correction (``base_imu_label``) needs a torso sensor axis pointing forward, and ours
+    is mounted at any angle."""
     assert main(["export", str(recording), "--opensim", str(tmp_path)]) == 0
     opensim.Logger.setLevelString("warn")  # not a line per solved frame
     orientations = tmp_path / "run_orientations.sto"
@@ -249,7 +256,7 @@ def test_opensense_imu_inverse_kinematics_gives_our_elbow_flexion(recording, rec
     calibration = tmp_path / "n_pose_orientations.sto"
     opensim.STOFileAdapterQuaternion.write(table, str(calibration))
     model = tmp_path / "upper_body.osim"
-    _upper_body_model(recorded["lengths"]).printToXML(str(model))
+    _upper_body_model(recorded["lengths"], recorded["calibration"]["heading_rad"]).printToXML(str(model))
     placer = opensim.IMUPlacer()
     placer.set_model_file(str(model))
     placer.set_orientation_file_for_calibration(str(calibration))
