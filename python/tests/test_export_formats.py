@@ -293,7 +293,8 @@ def test_export_names_what_is_missing(tmp_path, capsys):
         rc = main(["export", *args])
         return f"{rc} " + capsys.readouterr().out.replace("\n", "")
 
-    folder = tmp_path / "processed"
+    # A name long enough that an 80-column wrap would fall inside the message: errors are not wrapped.
+    folder = tmp_path / ("processed_" + "x" * 70)
     folder.mkdir()
     assert error(str(folder)).startswith("2 ") and "give at least one format" in error(str(folder))
     assert "arms.csv: missing" in error(str(folder), "--bvh", str(tmp_path / "x.bvh"))

@@ -20,6 +20,7 @@ import os
 import sys
 from pathlib import Path
 
+from hapsuit.commands import print_error
 from hapsuit import arms
 
 
@@ -112,7 +113,7 @@ def run_sweep(args: argparse.Namespace, console) -> int:
     try:
         subjects = parse_subjects(args.subjects)
     except ValueError as e:
-        console.print(f"[red]hapsuit eval arms: {e}[/red]")
+        print_error(console, f"hapsuit eval arms: {e}")
         return 2
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     unknown = [m for m in methods if m not in arms_sweep.METHODS]
@@ -175,7 +176,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         results = arms.evaluate(args.session, args.processed, args.truth)
     except (ValueError, FileNotFoundError) as e:
-        console.print(f"[red]hapsuit eval arms: {e}[/red]")
+        print_error(console, f"hapsuit eval arms: {e}")
         return 1
     if not results:
         console.print("[red]hapsuit eval arms: no instant of the task phase in both files[/red]")

@@ -25,6 +25,7 @@ from pathlib import Path
 
 from rich.console import Console
 
+from hapsuit.commands import print_error
 from hapsuit import _core
 from hapsuit.arms_io import write_folder_atomic
 
@@ -76,7 +77,7 @@ def run(args) -> int:
                 for name, rows in write_opensense(motion, Path(args.opensim)).items():
                     console.print(f"wrote {Path(args.opensim) / name}: {rows} rows")
     except (ValueError, FileNotFoundError, OSError) as e:
-        console.print(f"[red]hapsuit export: {e}[/red]")
+        print_error(console, f"hapsuit export: {e}")
         return 1
     return 0
 

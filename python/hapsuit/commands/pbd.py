@@ -24,6 +24,7 @@ from pathlib import Path
 
 from rich.console import Console
 
+from hapsuit.commands import print_error
 from hapsuit.commands.teleop import _objects
 
 
@@ -166,7 +167,7 @@ def run(args) -> int:
     try:
         return steps[args.pbd](args, console)
     except (ValueError, FileNotFoundError) as e:
-        console.print(f"[red]hapsuit pbd {args.pbd}: {e}[/red]")
+        print_error(console, f"hapsuit pbd {args.pbd}: {e}")
         return 2
 
 

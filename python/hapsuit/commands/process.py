@@ -7,6 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from hapsuit.commands import print_error
 from hapsuit import arms
 from hapsuit.commands.eval_broad import parse_setting
 from hapsuit.orientation import METHODS
@@ -46,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
             r = arms.process(args.session, args.out, args.method, dict(args.settings), args.rate_hz,
                              args.calibration, args.recalibrate_n, geometry=args.geometry)
     except (ValueError, FileNotFoundError) as e:
-        console.print(f"[red]hapsuit process: {e}[/red]")
+        print_error(console, f"hapsuit process: {e}")
         return 1
     cal = r["calibration"]
     table = Table(title=f"calibration (heading {cal['heading_rad']:.3f} rad)")

@@ -21,6 +21,7 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
+from hapsuit.commands import print_error
 from hapsuit import _core
 from hapsuit.commands.run import _key
 
@@ -67,7 +68,7 @@ def run(args) -> int:
             r = replay(Path(args.file), key, Path(args.out) if args.out else None, args.method,
                        lambda done, total: bar.update(task, completed=done, total=total))
     except (ValueError, FileNotFoundError) as e:
-        console.print(f"[red]hapsuit replay: {e}[/red]")
+        print_error(console, f"hapsuit replay: {e}")
         return 1
     if args.json:
         print(json.dumps({**r, "out": str(r["out"]) if r["out"] else None}))

@@ -12,6 +12,7 @@ import argparse
 import os
 from pathlib import Path
 
+from hapsuit.commands import print_error
 from hapsuit.mujoco_body import motion, session
 from hapsuit.mujoco_body.body import FEATURES
 from hapsuit.mujoco_body.sweep import generate, parse_subjects, selected_variants, specs
@@ -40,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         subjects = parse_subjects(args.subjects)
     except ValueError as e:
-        console.print(f"[red]hapsuit simulate-mujoco: {e}[/red]")
+        print_error(console, f"hapsuit simulate-mujoco: {e}")
         return 2
     todo = specs(subjects, selected_variants(args.scenario, args.device), without=tuple(args.without))
     with console.status(f"simulating {len(todo)} sessions with {args.jobs} workers"):
