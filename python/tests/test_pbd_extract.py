@@ -34,16 +34,26 @@ def gripper_at(t: float) -> tuple[float, float]:
     return min(open_m, BALL_M + GRIPPER.speed_m_s * (t - RELEASE_AT_S)), 0.0
 
 
-def write_recording(path, side="right"):
+def write_recording(path, side="right", lead_s=0.0):
+    """The task from 0 to END_S; with ``lead_s``, that long before it as a live recording has
+    (the calibration: the robot at rest, the arm not engaged) and the arm's command
+    (``/robot/<side>/command``) on every tick of the task."""
     model = RobotModel.baxter_arm(side)
     names = [f"{side}_{j}" for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")]
     rec = _core.Recorder(path)
     qs = []
-    for k in range(int(END_S / DT_S)):
+    lead = int(round(lead_s / DT_S))
+    for k in range(-lead, int(END_S / DT_S)):
         t = k * DT_S
         q = BAXTER_NEUTRAL_Q_RAD + np.array([0.3, 0.2, 0.0, -0.2, 0.0, 0.1, 0.0]) * np.sin(0.4 * t)
         opening, force = gripper_at(t)
-        t_us = T0_US + k * 10_000
+        t_us = T0_US + (k + lead) * 10_000
+        if k < 0:  # not engaged: at rest, open, nothing commanded
+            rec.joint_state(f"/robot/{side}/joint_states", t_us, names, BAXTER_NEUTRAL_Q_RAD.tolist(), [0.0] * 7, [])
+            rec.joint_state(f"/robot/{side}/gripper", t_us, ["gripper"], [opening], [], [0.0])
+            continue
+        if lead:
+            rec.joint_state(f"/robot/{side}/command", t_us, names, q.tolist(), [], [])
         rec.joint_state(f"/robot/{side}/joint_states", t_us, names, q.tolist(), [0.0] * 7, [])
         rec.joint_state(f"/robot/{side}/gripper", t_us, ["gripper"], [opening], [], [force])
         if abs(t - CLOSE_AT_S) < DT_S / 2 or abs(t - RELEASE_AT_S) < DT_S / 2:
@@ -78,6 +88,15 @@ def test_grasp_and_release_are_found_within_50_ms(tmp_path):
     assert np.allclose(transport[-1][:2], 0.0, atol=1e-12)  # ends over the target
     assert demo.gripper_command_m[0] == pytest.approx(demo.gripper_opening_m[0])  # no command yet: as measured
     assert demo.gripper_command_m[demo.bounds[2]] == pytest.approx(GRIPPER.closed_opening_m)
+
+
+def test_a_live_recording_s_calibration_before_the_first_arm_command_is_not_in_the_demo(tmp_path):
+    path, model, qs = write_recording(tmp_path / "live.mcap", lead_s=3.0)
+    demo = extract(path)
+    assert len(demo.t_s) == len(qs) and demo.t_s[0] == 0.0  # from the first command on
+    assert np.allclose(demo.p_hand_base_m[0], model.fk(qs[0])[:3, 3], atol=1e-12)
+    assert abs(demo.grasp_t_s - CONTACT_AT_S) < 0.05 and abs(demo.release_t_s - RELEASE_AT_S) < 0.05
+    assert abs(demo.t_s[demo.bounds[1]] - CLOSE_AT_S) < 0.05  # the approach is the task's, not 3 s at rest
 
 
 def test_the_demo_file_round_trips_and_the_command_writes_one_per_recording(tmp_path):

@@ -10,10 +10,12 @@
   hapsuit pbd demonstrate --out DIR --objects ... --targets ...
                                                  scripted demonstrations in MuJoCo, recorded as
                                                  teleoperation is (not simulated operators)
-  hapsuit pbd evaluate --demos 5 --trials 30 --json FILE
+  hapsuit pbd evaluate --demos 5 --trials 30 --json FILE [--source operator|scripted]
                                                  in MuJoCo around a box between object and target:
-                                                 the skill beside a plain reach-and-place, inside
-                                                 the demonstrated region and 10 cm outside it
+                                                 demonstrations by simulated operators through the
+                                                 suit, the live pipeline and the robot (or scripted),
+                                                 then the skill beside a plain reach-and-place,
+                                                 inside the demonstrated region and 10 cm outside it
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from pathlib import Path
 from rich.console import Console
 
 from hapsuit.commands.teleop import _objects
+from hapsuit.pbd import DEMO_SOURCES
 
 
 def _extract(args, console: Console) -> int:
@@ -147,12 +150,19 @@ def _demonstrate(args, console: Console) -> int:
 def _evaluate(args, console: Console) -> int:
     from hapsuit.pbd.evaluate import evaluate
 
-    def progress(where, k, skill, base):
+    def progress(where, k, skill=None, base=None, demo=None):
+        if where == "demo":
+            console.print(f"demonstration {k + 1} ({args.source}): ball from "
+                          f"{[round(v, 3) for v in demo['object_xy_m']]} to {[round(v, 3) for v in demo['target_xy_m']]}, "
+                          f"{demo['duration_s']:.1f} s, over the box by {demo['box_clearance_m']:.3f} m"
+                          if demo["box_clearance_m"] is not None else
+                          f"demonstration {k + 1} ({args.source}): {demo['duration_s']:.1f} s, never over the box")
+            return
         console.print(f"{where} trial {k + 1}: skill {'ok' if skill['success'] else 'failed'}"
                       f"{' (touched the box)' if skill['collision'] else ''}, baseline "
                       f"{'ok' if base['success'] else 'failed'}{' (touched the box)' if base['collision'] else ''}")
 
-    result = evaluate(args.demos, args.trials, args.outside, args.seed, progress)
+    result = evaluate(args.demos, args.trials, args.outside, args.seed, progress, source=args.source)
     text = json.dumps(result, indent=1)
     console.print(text)
     if args.json:
@@ -200,8 +210,11 @@ def register(sub) -> None:
     d.add_argument("--objects", required=True, help="the ball's start of each demonstration, NAME@X,Y;...")
     d.add_argument("--targets", required=True, help="its target in each, NAME@X,Y;...")
     v = s.add_parser("evaluate", help="the skill beside a plain reach-and-place in MuJoCo, around a box")
-    v.add_argument("--demos", type=int, default=5, help="scripted demonstrations to learn from (default 5)")
+    v.add_argument("--demos", type=int, default=5, help="demonstrations to learn from (default 5)")
+    v.add_argument("--source", choices=DEMO_SOURCES, default=DEMO_SOURCES[0],
+                   help="who demonstrates: simulated operators through suit → live pipeline → MuJoCo robot "
+                        "(operator, the default; about 40 s each) or the robot scripted through waypoints (scripted)")
     v.add_argument("--trials", type=int, default=30, help="new places inside the demonstrated region (default 30)")
     v.add_argument("--outside", type=int, default=10, help="new places 10 cm outside it (default 10)")
-    v.add_argument("--seed", type=int, default=0, help="of the places and speeds drawn (default 0)")
+    v.add_argument("--seed", type=int, default=0, help="of the places, speeds and operators drawn (default 0)")
     v.add_argument("--json", metavar="FILE", help="write the result there")

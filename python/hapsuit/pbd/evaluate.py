@@ -1,9 +1,11 @@
 """The skill against a plain reach-and-place in MuJoCo, around a box on the table between the
 object and the target (``hapsuit pbd evaluate``, spec/pbd.md).
 
-Demonstrations: scripted (hapsuit.pbd.scripted, carrying the ball over the box) at object and
-target places drawn uniformly in ``REGION`` (at least 50 cm apart) and hand speeds drawn in ``SPEEDS_M_S``, recorded,
-extracted and learned as ``hapsuit pbd extract``/``learn`` do. Trials: new places drawn in the
+Demonstrations (``source``): by default simulated operators through the whole chain
+(hapsuit.pbd.operated: suit → pipeline → robot, carrying the ball over the box), or scripted
+(hapsuit.pbd.scripted: the robot driven through waypoints over the box), at object and target
+places drawn uniformly in ``REGION`` (at least 50 cm apart) and hand speeds drawn in
+``SPEEDS_M_S``, recorded, extracted and learned as ``hapsuit pbd extract``/``learn`` do. Trials: new places drawn in the
 same region, and places 10 cm outside it (the object 10 cm further in −y, the target 10 cm further
 in +y). Each trial runs the skill and the baseline (straight to the object, grasp, lift 5 cm,
 straight to the target, put down) on a fresh world. A success is the paper's count (moved ≥ 50 cm,
@@ -18,12 +20,14 @@ from pathlib import Path
 
 import numpy as np
 
+from hapsuit.pbd import DEMO_SOURCES, operated, scripted
+from hapsuit.pbd.demos import Demo
 from hapsuit.pbd.execute import ArmDriver, run_skill
 from hapsuit.pbd.extract import extract
-from hapsuit.pbd.scripted import GRASP_HEIGHT_M, R_DOWN, demonstrate, min_jerk
+from hapsuit.pbd.scripted import GRASP_HEIGHT_M, R_DOWN, min_jerk
 from hapsuit.pbd.skill import learn
 from hapsuit.robots.mujoco import MujocoRobot
-from hapsuit.robots.mujoco_model import GRIPPER, TABLE
+from hapsuit.robots.mujoco_model import GRIPPER, OBJECTS, TABLE
 from hapsuit.robots.sim import pick_and_place_succeeded
 
 #: Where the demonstrations put the object and the target: x, y ranges [m, base frame].
@@ -38,6 +42,48 @@ BASELINE_LIFT_M = 0.05
 MIN_MOVE_M = 0.50
 #: How far outside the region the outside trials lie [m].
 OUTSIDE_M = 0.10
+
+
+_DESCRIPTION = {
+    "operator": "simulated operators through the whole chain (hapsuit.pbd.operated: suit → pipeline → MujocoRobot)",
+    "scripted": "scripted (hapsuit.pbd.scripted), not simulated operators through suit → pipeline → robot",
+}
+
+
+def demonstrate(source: str, path: Path, object_xy_m, target_xy_m, speed_m_s: float, seed: int) -> dict:
+    """One demonstration over ``BOX`` recorded into ``path`` by ``source``; what it was. A
+    ``ValueError`` if an operator's failed or touched the box."""
+    info = {"object_xy_m": list(object_xy_m), "target_xy_m": list(target_xy_m), "speed_m_s": speed_m_s}
+    if source == "operator":
+        robot = MujocoRobot(objects=[("tennis_ball", *object_xy_m)], boxes=[BOX])
+        contact = BoxContact(robot)
+        _, result, factor = operated.demonstrate(path, object_xy_m, target_xy_m, speed_m_s, seed, box=BOX,
+                                                 robot=robot, on_tick=contact)
+        if contact.touched:
+            raise ValueError(f"operator {result.seed}'s demonstration from {object_xy_m} to {target_xy_m} "
+                             "touched the box (a demonstration must go over it)")
+        return {**info, "operator_seed": result.seed, "movement_time_factor": factor,
+                "operator_completion_time_s": result.completion_time_s}
+    if source == "scripted":
+        scripted.demonstrate(path, object_xy_m, target_xy_m, speed_m_s, boxes=[BOX])
+        return info
+    raise ValueError(f"demonstration source {source!r}: expected one of {', '.join(DEMO_SOURCES)}")
+
+
+def box_clearance_m(demo: Demo, box=BOX) -> float | None:
+    """How far the held ball's bottom stayed above the box's top while the ball was over the box
+    (its centre within the box's footprint grown by its radius) during transport [m]; None if
+    it never was. The ball's bottom is the fingertip less the fingertip's height above the
+    table at the grasp."""
+    _, bx, by, (hx, hy, hz) = box
+    r = OBJECTS["tennis_ball"].height_m / 2
+    sl = slice(demo.bounds[2], demo.bounds[3])
+    p = demo.p_hand_base_m[sl]
+    over = (np.abs(p[:, 0] - bx) <= hx + r) & (np.abs(p[:, 1] - by) <= hy + r)
+    if not over.any():
+        return None
+    tip_above_bottom_m = demo.p_hand_base_m[demo.bounds[2], 2] - demo.p_object_base_m[2]
+    return float(np.min(p[over, 2] - tip_above_bottom_m) - (TABLE.top_z_m + 2 * hz))
 
 
 class BoxContact:
@@ -111,16 +157,25 @@ def _summary(results: list[dict]) -> dict:
                                "max": float(np.max([r["error_m"] for r in results])) if results else None}}
 
 
-def evaluate(n_demos: int = 5, n_trials: int = 30, n_outside: int = 10, seed: int = 0, progress=None) -> dict:
+def evaluate(n_demos: int = 5, n_trials: int = 30, n_outside: int = 10, seed: int = 0, progress=None,
+             source: str = DEMO_SOURCES[0]) -> dict:
+    """``progress(where, k, skill_result, baseline_result)`` after each trial (``where``:
+    ``"inside"``, ``"outside"``) and ``progress("demo", k, demo=info)`` after each demonstration."""
+    if source not in DEMO_SOURCES:
+        raise ValueError(f"demonstration source {source!r}: expected one of {', '.join(DEMO_SOURCES)}")
     rng = np.random.default_rng(seed)
-    demos, demo_times = [], []
+    demos, demo_times, demo_info = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(n_demos):
             o, g = _pair(rng)
-            path, _ = demonstrate(Path(tmp) / f"demo{k:02d}.mcap", o, g, float(rng.uniform(*SPEEDS_M_S)), boxes=[BOX])
+            path = Path(tmp) / f"demo{k:02d}.mcap"
+            info = demonstrate(source, path, o, g, float(rng.uniform(*SPEEDS_M_S)), seed * 100 + k)
             d = extract(path)
             demos.append(d)
             demo_times.append(float(d.t_s[-1]))
+            demo_info.append({**info, "duration_s": demo_times[-1], "box_clearance_m": box_clearance_m(d)})
+            if progress:
+                progress("demo", k, demo=demo_info[-1])
     skill = learn(demos)
     runs: dict[str, dict[str, list[dict]]] = {"inside": {"skill": [], "baseline": []},
                                                "outside": {"skill": [], "baseline": []}}
@@ -135,7 +190,7 @@ def evaluate(n_demos: int = 5, n_trials: int = 30, n_outside: int = 10, seed: in
     inside = _summary(runs["inside"]["skill"])
     return {
         "engine": f"mujoco {version('mujoco')}",
-        "demonstrations": "scripted (hapsuit.pbd.scripted), not simulated operators through suit → pipeline → robot",
+        "demonstrations": _DESCRIPTION[source], "source": source, "demo_runs": demo_info,
         "demos": n_demos, "trials": n_trials, "successes": inside["successes"],
         "collisions": inside["collisions"], "placed": inside["placed"], "clamped_commands": inside["clamped_commands"],
         "placed_error_m": inside["placed_error_m"],

@@ -5,7 +5,9 @@ pose through the robot model's forward kinematics (``RobotModel.baxter_arm(side)
 fingertip frame), the gripper's measured opening and force come from ``/robot/<side>/gripper``,
 the commanded opening from ``/robot/<side>/gripper_command``. Recordings carry no object state,
 so the object is where the hand grasped it and the target where the hand let it go (on the
-table, ``table_z_m`` of ``/hapsuit/params``).
+table, ``table_z_m`` of ``/hapsuit/params``). A demonstration begins at the arm's first command
+(``/robot/<side>/command``, written while the arm is engaged): what comes before, a live
+recording's calibration and the operator getting ready, does not move the robot.
 """
 
 from __future__ import annotations
@@ -24,7 +26,8 @@ from hapsuit.robots.mujoco_model import GRIPPER, TABLE
 
 def _series(path: Path, side: str) -> dict[str, dict[int, object]]:
     topics = {f"/robot/{side}/joint_states": "joints", f"/robot/{side}/gripper": "gripper",
-              f"/robot/{side}/gripper_command": "command", "/hapsuit/params": "params"}
+              f"/robot/{side}/gripper_command": "command", f"/robot/{side}/command": "arm_command",
+              "/hapsuit/params": "params"}
     out: dict[str, dict[int, object]] = {k: {} for k in topics.values()}
     for m in read_messages(path, topics=topics, decode=True):
         out[topics[m.topic]][m.t_us] = m.decoded
@@ -42,7 +45,8 @@ def extract(path: Path, side: str | None = None, closed_opening_m: float = GRIPP
             return max((float(g.effort[0]) for g in series[s]["gripper"].values() if len(g.effort)), default=-1.0)
         side = max(sides, key=peak)
     s = series[side]
-    ticks = sorted(set(s["joints"]) & set(s["gripper"]))
+    engaged_us = min(s["arm_command"], default=None)
+    ticks = sorted(t for t in set(s["joints"]) & set(s["gripper"]) if engaged_us is None or t >= engaged_us)
     if len(ticks) < 5:
         raise ValueError(f"{path}: expected /robot/{side}/joint_states and /robot/{side}/gripper on the same ticks, "
                          f"found {len(ticks)} such ticks")

@@ -38,6 +38,8 @@ READY_Q_RAD = np.array([0.0, 0.0, 0.6, 1.2, 0.0, 0.0, 0.0])
 REINDEX_M = 0.01
 #: The most aimed movements toward one place before the operator goes on as it is.
 MAX_CORRECTIONS = 15
+#: How closely the operator brings the held object to each place it is carried through [m wide].
+VIA_WIDTH_M = 0.03
 
 
 @dataclass
@@ -51,9 +53,12 @@ class Seen:
 
 
 class OperatorModel:
-    def __init__(self, op: Operator, lengths_m, side: str, obj, table_z_m: float, target_xy_m):
+    def __init__(self, op: Operator, lengths_m, side: str, obj, table_z_m: float, target_xy_m, via_m=()):
+        """``via_m``: places [m, base frame] the held object's centre is carried through, in
+        order, before the target (e.g. over an obstacle); none by default."""
         self.op, self.side, self.obj, self.table_z_m = op, side, obj, table_z_m
         self.target_xy_m = np.array(target_xy_m)
+        self.via_m = [np.asarray(v, dtype=float) for v in via_m]
         self.rng = np.random.default_rng(op.seed + 1)
         ua, fa, hand, _ = lengths_m
         self.hands = {s: Hand(s, ua, fa, hand) for s in ("left", "right")}
@@ -280,6 +285,8 @@ class OperatorModel:
             self.finger = FINGER_OPEN_M
             yield from self.settle_gripper()
             yield from self.to_point(self.glance().tip_m + up, 0.04)
+        for via in self.via_m:  # through each place asked, the object aimed at it
+            yield from self.aim(lambda s, via=via: via - s.object_m, VIA_WIDTH_M)
         target = np.array([*self.target_xy_m, 0.0])
         # Carry: the object (not the gripper) to above the target.
         yield from self.aim(lambda s: np.array([*(target[:2] - s.object_m[:2]), self.table_z_m + o.height_m / 2 + ABOVE_M - s.object_m[2]]), 0.03)

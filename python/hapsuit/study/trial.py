@@ -78,16 +78,21 @@ def _frame(robot: MujocoRobot) -> np.ndarray:
 
 
 def run_trial(operator: Operator, placement: Placement, side: str = "right", record: Path | None = None,
-              sensor_errors: str | None = None, render: Path | None = None) -> TrialResult:
+              sensor_errors: str | None = None, render: Path | None = None, robot: MujocoRobot | None = None,
+              on_tick=None, via_m=()) -> TrialResult:
     """Runs one trial to success, give-up or ``GIVE_UP_S`` after the task began; ``render``: a
-    PNG of MuJoCo's pictures of the object first lifted and of the end."""
-    robot = MujocoRobot(objects=[(placement.name, *placement.start_xy_m)])
+    PNG of MuJoCo's pictures of the object first lifted and of the end; ``robot``: the world
+    (default: a MujocoRobot with the placement's object; one given, e.g. with obstacles, must
+    have it at its start), ``on_tick``: called after every tick, ``via_m``: places the operator
+    carries the object through (OperatorModel's)."""
+    if robot is None:
+        robot = MujocoRobot(objects=[(placement.name, *placement.start_xy_m)])
     suit = _core.SteppedSuit(read_urdf(baxter_urdf_path()), os.urandom(32), operator.seed, robot,
                              sensor_errors=sensor_errors, heading_rad=operator.heading_rad)
     if record:
         suit.record(Path(record))
     spec = OBJECTS[placement.name]
-    op = OperatorModel(operator, suit.lengths_m, side, spec, TABLE.top_z_m, placement.target_xy_m)
+    op = OperatorModel(operator, suit.lengths_m, side, spec, TABLE.top_z_m, placement.target_xy_m, via_m)
     start = robot.object_position_m(placement.name)
     delay_ticks = max(1, int(round(operator.visual_delay_s / TICK_S)))
     history: deque[Seen] = deque(maxlen=delay_ticks + 1)
@@ -103,6 +108,8 @@ def run_trial(operator: Operator, placement: Placement, side: str = "right", rec
         if command is None:
             break
         feedback = suit.step(*command)
+        if on_tick:
+            on_tick()
         peak_force = max(peak_force, robot.gripper_force_n(side))
         # A drop: the object leaves the fingers while the operator holds it (not at the release).
         near = bool(np.linalg.norm(obj - tip) < DROP_DISTANCE_M)
