@@ -5,7 +5,7 @@
 // address bar (and so out of the history) and presents it when it opens the socket.
 import { SceneView } from './scene.js';
 import { PinchPlot } from './plots.js';
-import { renderAccess, renderBoards, renderCalibration, renderRecording, renderTeleop, renderWarnings } from './panels.js';
+import { renderAccess, renderBoards, renderCalibration, renderRecording, renderSkill, renderTeleop, renderWarnings } from './panels.js';
 
 const view = new SceneView(document.getElementById('scene'));
 const plots = { left: new PinchPlot(document.getElementById('plot-left'), 'left'),
@@ -61,7 +61,8 @@ function onState(s) {
   document.getElementById('clock').textContent = `pipeline ${new Date(s.t_us / 1000).toISOString().slice(11, 22)} UTC`;
   renderBoards(document.querySelector('#boards tbody'), s.boards || []);
   renderCalibration(s.calibration || {});
-  renderTeleop(s.teleop || {}, s.robot || {});
+  renderTeleop(s.teleop || {}, s.robot || {}, s.skill || null);
+  renderSkill(document.getElementById('skill'), s.skill || null);
   renderAccess(document.getElementById('access'), s.dashboard || {});
   renderRecording(s.recording || {});
   renderWarnings(document.getElementById('warnings'), s.warnings || []);

@@ -49,8 +49,9 @@ export function renderCalibration(cal) {
   document.getElementById('cal-retry').disabled = name !== 'refused';
 }
 
-// The e-stop latch, each arm's engagement and why it holds, and the robot's own state.
-export function renderTeleop(t, robot) {
+// The e-stop latch, each arm's engagement and why it holds, and the robot's own state; during a
+// skill run (`hapsuit pbd run --dashboard`) the engaged arm follows the skill, not the operator.
+export function renderTeleop(t, robot, skill = null) {
   const latched = !!t.estop;
   const estop = document.getElementById('estop');
   estop.classList.toggle('active', latched);
@@ -60,7 +61,8 @@ export function renderTeleop(t, robot) {
     const on = !!(t.engaged && t.engaged[side]);
     const why = (t.hold || {})[side];
     const cell = document.getElementById(`arm-${side}`);
-    cell.textContent = on ? 'engaged: following the operator' : `holds${why ? ': ' + why : ''}`;
+    const follows = skill && skill.side === side ? 'engaged: the skill drives it' : 'engaged: following the operator';
+    cell.textContent = on ? follows : `holds${why ? ': ' + why : ''}`;
     cell.className = `arm ${on ? 'ok' : 'bad'}`;
     cell.dataset.engaged = on;
     document.getElementById(`engage-${side}`).classList.toggle('on', on);
@@ -93,4 +95,15 @@ export function renderRecording(r) {
 export function renderWarnings(el, warnings) {
   el.innerHTML = '';
   for (const w of warnings) { const div = document.createElement('div'); div.className = 'warning'; div.textContent = `⚠ ${w}`; el.appendChild(div); }
+}
+
+// A skill run's progress (spec/dashboard.md's `skill`): its file, phase and time, or how it ended;
+// empty outside a skill run.
+export function renderSkill(el, k) {
+  if (!k) { el.textContent = ''; el.className = ''; delete el.dataset.phase; return; }
+  const where = `ball (${k.object_xy_m.map((v) => fmt(v, 2)).join(', ')}) → (${k.target_xy_m.map((v) => fmt(v, 2)).join(', ')})`;
+  const now = k.done ? (k.stopped ? `stopped: ${k.stopped}` : 'done') : (k.phase || 'starting');
+  el.textContent = `skill ${k.file}, ${k.side} arm, ${where}: ${now}, ${fmt(k.t_s)} s`;
+  el.className = k.stopped ? 'bad' : (k.done ? 'ok' : '');
+  el.dataset.phase = k.done ? 'done' : (k.phase || '');
 }

@@ -3,10 +3,10 @@
   hapsuit pbd extract RECORDING... --out DEMOS   teleoperation recordings → demonstrations cut
                                                  into approach, grasp, transport, release, retreat
   hapsuit pbd learn DEMOS --out SKILL            a DMP per moving phase, the grip from the demos
-  hapsuit pbd run SKILL --robot mujoco|sim|baxter --objects NAME@X,Y --targets NAME@X,Y
+  hapsuit pbd run SKILL --robot mujoco|sim|baxter --objects NAME@X,Y --targets NAME@X,Y [--dashboard]
                                                  the skill played for new object/target places,
                                                  under the pipeline's clutch and e-stop rules
-                                                 (Ctrl-C is the e-stop)
+                                                 (Ctrl-C is the e-stop; the dashboard's buttons too)
   hapsuit pbd demonstrate --out DIR --objects ... --targets ...
                                                  scripted demonstrations in MuJoCo, recorded as
                                                  teleoperation is (not simulated operators)
@@ -90,6 +90,7 @@ def _robot(args, objects: list[tuple[str, float, float]], side: str):
 
 def _run(args, console: Console) -> int:
     import signal
+    import time
 
     from hapsuit.pbd.execute import run_skill
     from hapsuit.pbd.gate import SkillGate
@@ -104,12 +105,22 @@ def _run(args, console: Console) -> int:
     robot, table_z, where = _robot(args, objects, skill.side)
     gate = SkillGate(robot, skill.side)
     gate.command({"name": "engage", "side": skill.side})  # the operator's start
+    source = dash = None
+    if args.dashboard:
+        from hapsuit.dashboard import Dashboard
+        from hapsuit.pbd.dashboard import SkillSource
+
+        source = SkillSource(robot, gate, args.skill, (ox, oy), targets[0][1:])
+        dash = Dashboard(source, port=args.dashboard_port).start_in_thread()
+        for line in dash.dashboard.banner():
+            console.print(line, markup=False, highlight=False, soft_wrap=True)  # a URL stays one line
     # Ctrl-C is the e-stop: both arms hold, the robot's own stop, nothing commanded after it.
     previous = signal.signal(signal.SIGINT, lambda *_: gate.request({"name": "estop"}))
     try:
         start = where(name)
         report = run_skill(skill, robot, (ox, oy), targets[0][1:], table_z, gate=gate,
-                           speed_ratio=args.speed_ratio if args.robot == "baxter" else None)
+                           speed_ratio=args.speed_ratio if args.robot == "baxter" else None,
+                           monitor=source, realtime=source is not None)
         end = where(name)
     finally:
         signal.signal(signal.SIGINT, previous)
@@ -129,6 +140,13 @@ def _run(args, console: Console) -> int:
     console.print(json.dumps(result, indent=1))
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
+    if dash is not None:
+        console.print(f"the run is over; the dashboard stays for {args.dashboard_linger_s:g} s (Ctrl-C ends it)")
+        try:
+            time.sleep(max(0.0, args.dashboard_linger_s))
+        except KeyboardInterrupt:
+            pass
+        dash.stop()
     return 0 if ok else 1
 
 
@@ -199,6 +217,12 @@ def register(sub) -> None:
     r.add_argument("--objects", required=True, help="the object, NAME@X,Y [m, base frame]")
     r.add_argument("--targets", required=True, help="where it goes, NAME@X,Y [m, base frame]")
     r.add_argument("--json", metavar="FILE", help="also write the result there")
+    r.add_argument("--dashboard", action="store_true",
+                   help="serve the dashboard (loopback; the URL with this run's token is printed): the robot, "
+                        "the skill's phase, the clutch and the e-stop; a simulated world then runs in real time")
+    r.add_argument("--dashboard-port", type=int, default=8080, help="dashboard port (default 8080; 0: any free one)")
+    r.add_argument("--dashboard-linger-s", type=float, default=10.0,
+                   help="how long the dashboard stays after the run (default 10 s)")
     ros = r.add_argument_group("ROS 1 (--robot baxter)")
     ros.add_argument("--master-uri", help="ROS_MASTER_URI (default: the environment's)")
     ros.add_argument("--ros-ip", help="ROS_IP: this machine's address on the robot's network (default: the environment's)")

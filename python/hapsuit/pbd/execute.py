@@ -5,7 +5,7 @@ control step to the back end, which applies its own limits as in teleoperation.
 
 A simulated back end moves its world on by itself (``advance(dt_s)``: hapsuit.robots.sim.SimRobot,
 hapsuit.robots.mujoco.MujocoRobot); on one without (the real Baxter) each step waits for the
-wall clock's next tick. ``on_tick`` is called after every step (a recorder, a dashboard). A
+wall clock's next tick, as a simulated one does with ``realtime`` (a dashboard watching). ``on_tick`` is called after every step (a recorder, a dashboard). A
 ``gate`` (hapsuit.pbd.gate.SkillGate) gives the operator the clutch and the e-stop over the run:
 nothing is commanded while the arm holds or after an e-stop.
 """
@@ -59,12 +59,16 @@ class ArmDriver:
     gate: SkillGate | None = None
     #: The back end's speed ratio (default: its ``speed_ratio``, else 1).
     speed_ratio: float | None = None
+    #: Keep to the wall clock even on a world that moves itself on (a dashboard watching).
+    realtime: bool = False
     model: RobotModel = field(init=False)
     q_command_rad: np.ndarray = field(init=False)
     opening_command_m: float | None = None
     t_s: float = 0.0
     #: The newest command's distance from its target point [m] (CLIK's position error).
     command_error_m: float = 0.0
+    #: The newest step's target point [m, base frame] (None before the first).
+    target_m: np.ndarray | None = None
 
     def __post_init__(self):
         self.model = RobotModel.baxter_arm(self.side)
@@ -78,7 +82,7 @@ class ArmDriver:
         advance = getattr(self.robot, "advance", None)
         if advance is not None:
             advance(self.dt_s)
-        else:
+        if advance is None or self.realtime:
             self._t_wall_s += self.dt_s
             time.sleep(max(0.0, self._t_wall_s - time.monotonic()))
         self.t_s += self.dt_s
@@ -119,6 +123,7 @@ class ArmDriver:
         T = np.eye(4)
         T[:3, :3] = self.R_base_hand
         T[:3, 3] = p_base_m
+        self.target_m = np.asarray(p_base_m, dtype=float)
         while True:
             self._wait_engaged()
             # The velocity box is velocity limit × dt_s: dt_s × speed_ratio boxes at the robot's speed.
@@ -180,19 +185,31 @@ def grasp_offset_m(object_m: np.ndarray, hand_m: np.ndarray, R_base_hand: np.nda
 
 def run_skill(skill: Skill, robot: RobotBackend, object_xy_m, target_xy_m, table_z_m: float,
               dt_s: float = CONTROL_DT_S, on_tick: Callable[[], None] | None = None,
-              gate: SkillGate | None = None, speed_ratio: float | None = None) -> RunReport:
+              gate: SkillGate | None = None, speed_ratio: float | None = None, monitor=None,
+              realtime: bool = False) -> RunReport:
     """Plays ``skill`` for an object at ``object_xy_m`` and a target at ``target_xy_m`` on the
     table (top at ``table_z_m``), on the skill's arm; with ``gate``, only while the operator has
     it engaged (an e-stop ends the run: ``RunReport.stopped``); ``speed_ratio``: the robot's, for
-    a back end that does not say (ArmDriver)."""
+    a back end that does not say (ArmDriver). ``monitor`` (the dashboard's
+    hapsuit.pbd.dashboard.SkillSource) is told each phase as it begins (``phase(name)``), each
+    control step (``tick(t_s, target_m)``) and the end (``finish(stopped)``); ``realtime``: keep
+    a simulated world to the wall clock (ArmDriver)."""
     side = skill.side
-    drv = ArmDriver(robot, side, skill.R_base_hand, dt_s, on_tick, gate, speed_ratio)
+    tick = on_tick
+    if monitor is not None:
+        def tick():
+            if on_tick:
+                on_tick()
+            monitor.tick(drv.t_s, drv.target_m)
+    drv = ArmDriver(robot, side, skill.R_base_hand, dt_s, tick, gate, speed_ratio, realtime=realtime)
     origin = {"object": np.array([*object_xy_m, table_z_m], dtype=float),
               "target": np.array([*target_xy_m, table_z_m], dtype=float)}
     report = RunReport(0.0, {}, False, 0.0, 0)
     try:
         drv.gripper(skill.open_command_m)
         for phase in PHASES:
+            if monitor is not None:
+                monitor.phase(phase)
             p_here = drv.model.fk(drv.q_command_rad)[:3, 3]
             if phase in MOVING_PHASES:
                 o = origin[PHASE_FRAME[phase]]
@@ -220,4 +237,6 @@ def run_skill(skill: Skill, robot: RobotBackend, object_xy_m, target_xy_m, table
         report.stopped = str(e)
     report.completion_time_s = drv.t_s
     report.clamped_commands = int(getattr(robot, "clamped_commands", 0))
+    if monitor is not None:
+        monitor.finish(report.stopped)
     return report

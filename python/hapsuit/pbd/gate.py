@@ -91,6 +91,14 @@ class SkillGate:
             command()
             return True
 
+    def teleop(self) -> dict:
+        """spec/dashboard.md's ``teleop``: each arm engaged, the e-stop, why each arm holds."""
+        with self._lock:
+            e = self._engagement
+            sides = ("left", "right")
+            return {"engaged": {s: e.engaged(s) for s in sides}, "estop": e.estop,
+                    "hold": {s: e.hold_reason(s) for s in sides}}
+
     def hold_reason(self) -> str | None:
         """Why the arm holds (the dashboard's words), None while the skill drives it."""
         with self._lock:
