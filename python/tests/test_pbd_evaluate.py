@@ -1,7 +1,7 @@
 """hapsuit pbd evaluate on a small case: the skill learned from demonstrations over the box
 carries the ball over it to new targets, where the plain reach-and-place runs into it. Scripted
 demonstrations here (seconds each); the default, simulated operators through the whole chain
-(about 40 s each), is tested on one demonstration in test_pbd_operated.py."""
+(20–50 s each), is tested on one demonstration in test_pbd_operated.py."""
 
 from __future__ import annotations
 

@@ -233,11 +233,16 @@ def register(sub) -> None:
     d.add_argument("--out", required=True, metavar="DIR")
     d.add_argument("--objects", required=True, help="the ball's start of each demonstration, NAME@X,Y;...")
     d.add_argument("--targets", required=True, help="its target in each, NAME@X,Y;...")
-    v = s.add_parser("evaluate", help="the skill beside a plain reach-and-place in MuJoCo, around a box")
+    v = s.add_parser("evaluate", help="the skill beside a plain reach-and-place in MuJoCo, around a box",
+                     description="Demonstrations over a box on the table (by default simulated operators "
+                                 "through suit → live pipeline → MuJoCo robot), extracted and learned; then the "
+                                 "skill beside a plain reach-and-place at new places inside the demonstrated "
+                                 "region and 10 cm outside it (spec/pbd.md). The defaults took 9–10 min of wall "
+                                 "time on a shared 2-core machine, the five demonstrations about 3 of them.")
     v.add_argument("--demos", type=int, default=5, help="demonstrations to learn from (default 5)")
     v.add_argument("--source", choices=DEMO_SOURCES, default=DEMO_SOURCES[0],
                    help="who demonstrates: simulated operators through suit → live pipeline → MuJoCo robot "
-                        "(operator, the default; about 40 s each) or the robot scripted through waypoints (scripted)")
+                        "(operator, the default; 20-50 s of wall time each) or the robot scripted through waypoints (scripted)")
     v.add_argument("--trials", type=int, default=30, help="new places inside the demonstrated region (default 30)")
     v.add_argument("--outside", type=int, default=10, help="new places 10 cm outside it (default 10)")
     v.add_argument("--seed", type=int, default=0, help="of the places, speeds and operators drawn (default 0)")
