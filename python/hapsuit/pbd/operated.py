@@ -8,7 +8,7 @@ straight up above the object to the crossing height, across to above the box's c
 above the target at that height (the ball's bottom clearing the box's top by
 ``CLEARANCE_MARGIN_M``), then down toward the target and set down as in the study. Each of these
 places is aimed at with the operator's own aimed movements (seen a visual delay old, judged with
-their errors, corrected until within ``VIA_WIDTH_M``).
+their errors, corrected until it looks within half of ``VIA_WIDTH_M``).
 
 Speed: an operator's movement times follow Fitts' law (hapsuit.study.operators). A demonstration's
 hand speed v is met by scaling the drawn operator's a and b together, so that one aimed movement
