@@ -92,3 +92,27 @@ def test_a_page_s_estop_stops_the_skill_run(tmp_path):
     assert len(robot.commands) == commands_at_estop  # nothing commanded after the page's e-stop
     end = source.snapshot()
     assert end["skill"]["done"] and end["skill"]["stopped"] == "emergency stop" and end["teleop"]["estop"]
+
+
+def test_pbd_run_with_the_dashboard_serves_it_and_runs_the_skill_in_real_time(tmp_path, monkeypatch, capsys):
+    import time
+
+    from hapsuit.cli import main
+    from hapsuit.dashboard import server
+
+    monkeypatch.setattr(server, "REPO_ROOT", tmp_path)
+    for d in ("web/src", "web/node_modules/three/build", "web/node_modules/urdf-loader"):
+        (tmp_path / d).mkdir(parents=True)
+    (tmp_path / "web/node_modules/three/build/three.module.js").write_text("")
+    small_skill().save(tmp_path / "skill.json")
+    t0 = time.monotonic()
+    # (exit 1: this small skill carries the ball 30 cm, under the paper's 50 cm for a success)
+    main(["pbd", "run", str(tmp_path / "skill.json"), "--robot", "sim", "--objects",
+          f"tennis_ball@{OBJECT_XY[0]},{OBJECT_XY[1]}", "--targets", f"spot@{TARGET_XY[0]},{TARGET_XY[1]}",
+          "--dashboard", "--dashboard-port", "0", "--dashboard-linger-s", "0", "--json", str(tmp_path / "run.json")])
+    wall_s = time.monotonic() - t0
+    out = capsys.readouterr().out
+    assert "dashboard: http://127.0.0.1:" in out and "?token=" in out
+    r = json.loads((tmp_path / "run.json").read_text())
+    assert r["grasped"] and r["stopped"] is None and r["placed_error_m"] < 0.01
+    assert wall_s >= r["completion_time_s"] > 3  # the simulated world kept to the wall clock

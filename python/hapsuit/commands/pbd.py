@@ -106,17 +106,17 @@ def _run(args, console: Console) -> int:
     gate = SkillGate(robot, skill.side)
     gate.command({"name": "engage", "side": skill.side})  # the operator's start
     source = dash = None
-    if args.dashboard:
-        from hapsuit.dashboard import Dashboard
-        from hapsuit.pbd.dashboard import SkillSource
-
-        source = SkillSource(robot, gate, args.skill, (ox, oy), targets[0][1:])
-        dash = Dashboard(source, port=args.dashboard_port).start_in_thread()
-        for line in dash.dashboard.banner():
-            console.print(line, markup=False, highlight=False, soft_wrap=True)  # a URL stays one line
     # Ctrl-C is the e-stop: both arms hold, the robot's own stop, nothing commanded after it.
     previous = signal.signal(signal.SIGINT, lambda *_: gate.request({"name": "estop"}))
     try:
+        if args.dashboard:
+            from hapsuit.dashboard import Dashboard
+            from hapsuit.pbd.dashboard import SkillSource
+
+            source = SkillSource(robot, gate, args.skill, (ox, oy), targets[0][1:])
+            dash = Dashboard(source, port=args.dashboard_port).start_in_thread()
+            for line in dash.dashboard.banner():
+                console.print(line, markup=False, highlight=False, soft_wrap=True)  # a URL stays one line
         start = where(name)
         report = run_skill(skill, robot, (ox, oy), targets[0][1:], table_z, gate=gate,
                            speed_ratio=args.speed_ratio if args.robot == "baxter" else None,

@@ -72,9 +72,9 @@ def demonstrate(source: str, path: Path, object_xy_m, target_xy_m, speed_m_s: fl
 
 def box_clearance_m(demo: Demo, box=BOX) -> float | None:
     """How far the held ball's bottom stayed above the box's top while the ball was over the box
-    (its centre within the box's footprint grown by its radius) during transport [m]; None if
-    it never was. The ball's bottom is the fingertip less the fingertip's height above the
-    table at the grasp."""
+    (the hand holding it within the box's footprint grown by the ball's radius) during transport
+    [m]; None if it never was. The ball's bottom is the fingertip less the fingertip's height
+    above the table at the grasp."""
     _, bx, by, (hx, hy, hz) = box
     r = OBJECTS["tennis_ball"].height_m / 2
     sl = slice(demo.bounds[2], demo.bounds[3])
