@@ -237,7 +237,7 @@ def register(sub) -> None:
                      description="Demonstrations over a box on the table (by default simulated operators "
                                  "through suit → live pipeline → MuJoCo robot), extracted and learned; then the "
                                  "skill beside a plain reach-and-place at new places inside the demonstrated "
-                                 "region and 10 cm outside it (spec/pbd.md). The defaults took 9–10 min of wall "
+                                 "region and 10 cm outside it (spec/pbd.md). The defaults took 7–10 min of wall "
                                  "time on a shared 2-core machine, the five demonstrations about 3 of them.")
     v.add_argument("--demos", type=int, default=5, help="demonstrations to learn from (default 5)")
     v.add_argument("--source", choices=DEMO_SOURCES, default=DEMO_SOURCES[0],
