@@ -3,17 +3,19 @@
   hapsuit pbd extract RECORDING... --out DEMOS   teleoperation recordings → demonstrations cut
                                                  into approach, grasp, transport, release, retreat
   hapsuit pbd learn DEMOS --out SKILL            a DMP per moving phase, the grip from the demos
-  hapsuit pbd run SKILL --robot mujoco|sim|baxter --objects NAME@X,Y --targets NAME@X,Y
+  hapsuit pbd run SKILL --robot mujoco|sim|baxter --objects NAME@X,Y --targets NAME@X,Y [--dashboard]
                                                  the skill played for new object/target places,
                                                  under the pipeline's clutch and e-stop rules
-                                                 (Ctrl-C is the e-stop)
+                                                 (Ctrl-C is the e-stop; the dashboard's buttons too)
   hapsuit pbd demonstrate --out DIR --objects ... --targets ...
                                                  scripted demonstrations in MuJoCo, recorded as
                                                  teleoperation is (not simulated operators)
-  hapsuit pbd evaluate --demos 5 --trials 30 --json FILE
+  hapsuit pbd evaluate --demos 5 --trials 30 --json FILE [--source operator|scripted]
                                                  in MuJoCo around a box between object and target:
-                                                 the skill beside a plain reach-and-place, inside
-                                                 the demonstrated region and 10 cm outside it
+                                                 demonstrations by simulated operators through the
+                                                 suit, the live pipeline and the robot (or scripted),
+                                                 then the skill beside a plain reach-and-place,
+                                                 inside the demonstrated region and 10 cm outside it
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from rich.console import Console
 
 from hapsuit.commands import print_error
 from hapsuit.commands.teleop import _objects
+from hapsuit.pbd import DEMO_SOURCES
 
 
 def _extract(args, console: Console) -> int:
@@ -88,6 +91,7 @@ def _robot(args, objects: list[tuple[str, float, float]], side: str):
 
 def _run(args, console: Console) -> int:
     import signal
+    import time
 
     from hapsuit.pbd.execute import run_skill
     from hapsuit.pbd.gate import SkillGate
@@ -102,12 +106,22 @@ def _run(args, console: Console) -> int:
     robot, table_z, where = _robot(args, objects, skill.side)
     gate = SkillGate(robot, skill.side)
     gate.command({"name": "engage", "side": skill.side})  # the operator's start
+    source = dash = None
     # Ctrl-C is the e-stop: both arms hold, the robot's own stop, nothing commanded after it.
     previous = signal.signal(signal.SIGINT, lambda *_: gate.request({"name": "estop"}))
     try:
+        if args.dashboard:
+            from hapsuit.dashboard import Dashboard
+            from hapsuit.pbd.dashboard import SkillSource
+
+            source = SkillSource(robot, gate, args.skill, (ox, oy), targets[0][1:])
+            dash = Dashboard(source, port=args.dashboard_port).start_in_thread()
+            for line in dash.dashboard.banner():
+                console.print(line, markup=False, highlight=False, soft_wrap=True)  # a URL stays one line
         start = where(name)
         report = run_skill(skill, robot, (ox, oy), targets[0][1:], table_z, gate=gate,
-                           speed_ratio=args.speed_ratio if args.robot == "baxter" else None)
+                           speed_ratio=args.speed_ratio if args.robot == "baxter" else None,
+                           monitor=source, realtime=source is not None)
         end = where(name)
     finally:
         signal.signal(signal.SIGINT, previous)
@@ -127,6 +141,13 @@ def _run(args, console: Console) -> int:
     console.print(json.dumps(result, indent=1))
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
+    if dash is not None:
+        console.print(f"the run is over; the dashboard stays for {args.dashboard_linger_s:g} s (Ctrl-C ends it)")
+        try:
+            time.sleep(max(0.0, args.dashboard_linger_s))
+        except KeyboardInterrupt:
+            pass
+        dash.stop()
     return 0 if ok else 1
 
 
@@ -148,12 +169,19 @@ def _demonstrate(args, console: Console) -> int:
 def _evaluate(args, console: Console) -> int:
     from hapsuit.pbd.evaluate import evaluate
 
-    def progress(where, k, skill, base):
+    def progress(where, k, skill=None, base=None, demo=None):
+        if where == "demo":
+            console.print(f"demonstration {k + 1} ({args.source}): ball from "
+                          f"{[round(v, 3) for v in demo['object_xy_m']]} to {[round(v, 3) for v in demo['target_xy_m']]}, "
+                          f"{demo['duration_s']:.1f} s, over the box by {demo['box_clearance_m']:.3f} m"
+                          if demo["box_clearance_m"] is not None else
+                          f"demonstration {k + 1} ({args.source}): {demo['duration_s']:.1f} s, never over the box")
+            return
         console.print(f"{where} trial {k + 1}: skill {'ok' if skill['success'] else 'failed'}"
                       f"{' (touched the box)' if skill['collision'] else ''}, baseline "
                       f"{'ok' if base['success'] else 'failed'}{' (touched the box)' if base['collision'] else ''}")
 
-    result = evaluate(args.demos, args.trials, args.outside, args.seed, progress)
+    result = evaluate(args.demos, args.trials, args.outside, args.seed, progress, source=args.source)
     text = json.dumps(result, indent=1)
     console.print(text)
     if args.json:
@@ -190,6 +218,12 @@ def register(sub) -> None:
     r.add_argument("--objects", required=True, help="the object, NAME@X,Y [m, base frame]")
     r.add_argument("--targets", required=True, help="where it goes, NAME@X,Y [m, base frame]")
     r.add_argument("--json", metavar="FILE", help="also write the result there")
+    r.add_argument("--dashboard", action="store_true",
+                   help="serve the dashboard (loopback; the URL with this run's token is printed): the robot, "
+                        "the skill's phase, the clutch and the e-stop; a simulated world then runs in real time")
+    r.add_argument("--dashboard-port", type=int, default=8080, help="dashboard port (default 8080; 0: any free one)")
+    r.add_argument("--dashboard-linger-s", type=float, default=10.0,
+                   help="how long the dashboard stays after the run (default 10 s)")
     ros = r.add_argument_group("ROS 1 (--robot baxter)")
     ros.add_argument("--master-uri", help="ROS_MASTER_URI (default: the environment's)")
     ros.add_argument("--ros-ip", help="ROS_IP: this machine's address on the robot's network (default: the environment's)")
@@ -200,9 +234,17 @@ def register(sub) -> None:
     d.add_argument("--out", required=True, metavar="DIR")
     d.add_argument("--objects", required=True, help="the ball's start of each demonstration, NAME@X,Y;...")
     d.add_argument("--targets", required=True, help="its target in each, NAME@X,Y;...")
-    v = s.add_parser("evaluate", help="the skill beside a plain reach-and-place in MuJoCo, around a box")
-    v.add_argument("--demos", type=int, default=5, help="scripted demonstrations to learn from (default 5)")
+    v = s.add_parser("evaluate", help="the skill beside a plain reach-and-place in MuJoCo, around a box",
+                     description="Demonstrations over a box on the table (by default simulated operators "
+                                 "through suit → live pipeline → MuJoCo robot), extracted and learned; then the "
+                                 "skill beside a plain reach-and-place at new places inside the demonstrated "
+                                 "region and 10 cm outside it (spec/pbd.md). The defaults took 7–10 min of wall "
+                                 "time on a shared 2-core machine, the five demonstrations about 3 of them.")
+    v.add_argument("--demos", type=int, default=5, help="demonstrations to learn from (default 5)")
+    v.add_argument("--source", choices=DEMO_SOURCES, default=DEMO_SOURCES[0],
+                   help="who demonstrates: simulated operators through suit → live pipeline → MuJoCo robot "
+                        "(operator, the default; 20-50 s of wall time each) or the robot scripted through waypoints (scripted)")
     v.add_argument("--trials", type=int, default=30, help="new places inside the demonstrated region (default 30)")
     v.add_argument("--outside", type=int, default=10, help="new places 10 cm outside it (default 10)")
-    v.add_argument("--seed", type=int, default=0, help="of the places and speeds drawn (default 0)")
+    v.add_argument("--seed", type=int, default=0, help="of the places, speeds and operators drawn (default 0)")
     v.add_argument("--json", metavar="FILE", help="write the result there")
