@@ -96,6 +96,53 @@ def test_a_held_object_stays_and_its_weight_is_carried_by_friction(name):
     assert robot.gripper_force_n("right") <= GRIPPER.max_force_n + 1e-9
 
 
+def squeeze_held(name: str, holding_force_n: float, seconds: float = 1.5) -> tuple[MujocoRobot, float]:
+    """``name`` squeezed between the right gripper's pads (gripper pointing down, off the table)
+    by a closing command with ``holding_force_n``; the robot and how far the object slipped [m]
+    in the gripper over the last second."""
+    o = OBJECTS[name]
+    robot = MujocoRobot(objects=[(name, 0.3, 0.0)])
+    m, d = robot.model, robot.data
+    grip = d.body("right_gripper")
+    R = grip.xmat.reshape(3, 3).copy()
+    tip = grip.xpos + R[:, 2] * BAXTER_FINGERTIP_PAST_GRIPPER_M
+    adr = m.joint(f"{name}_free").qposadr[0]
+    d.qpos[adr:adr + 3] = tip - 0.035 * R[:, 2]
+    d.qpos[adr + 3:adr + 7] = [1, 0, 0, 0]
+    touching = (2 * o.radius_m - GRIPPER.closed_opening_m) / 2
+    d.qpos[robot._finger_q["right"]] = touching
+    robot._finger_ctrl["right"] = touching
+    robot.command_gripper_holding("right", 0.0, holding_force_n)
+    robot.advance(seconds - 1.0)
+    start = R.T @ (d.body(name).xpos - grip.xpos)
+    robot.advance(1.0)
+    return robot, float(np.linalg.norm(R.T @ (d.body(name).xpos - grip.xpos) - start))
+
+
+@pytest.mark.parametrize("holding_n", [4.0, 12.0])
+def test_the_holding_force_is_the_grips_force(holding_n):
+    """Closing on the bottle with a holding force: the squeeze on each pad, and the motor's
+    estimate, are that force (not the gripper's 35 N), and the bottle is held by it."""
+    robot, slip_m = squeeze_held("small_plastic_bottle", holding_n)
+    normal_n, _ = contact_forces_on(robot, "small_plastic_bottle")
+    assert normal_n / 2 == pytest.approx(holding_n, rel=0.03)
+    assert robot.gripper_force_n("right") == pytest.approx(holding_n, rel=0.03)
+    assert robot.holding_force_n("right") == holding_n
+    assert slip_m < 0.005, f"slipped {slip_m * 1000:.1f} mm in 1 s"
+
+
+def test_a_holding_force_too_light_for_friction_lets_the_object_slip():
+    """The bottle weighs 2.45 N; at 1 N on each pad the friction (MuJoCo takes the larger of the
+    two coefficients, the pads' μ = 1) carries at most 2 N, and it slides out of the fingers (it
+    holds from 2 N). Past the gripper's largest force the limit is that force."""
+    robot, slip_m = squeeze_held("small_plastic_bottle", 1.0)
+    assert slip_m > 0.02, f"held at 1 N: slipped only {slip_m * 1000:.1f} mm"
+    robot.command_gripper_holding("right", 0.0, float("inf"))
+    assert robot.holding_force_n("right") == GRIPPER.max_force_n
+    with pytest.raises(ValueError, match="holding force"):
+        robot.command_gripper_holding("right", 0.0, float("nan"))
+
+
 def test_joints_move_at_the_speed_ratio_and_stop_at_the_target():
     robot = MujocoRobot(speed_ratio=0.3)
     q0 = robot.read_state().arms["right"].q_rad

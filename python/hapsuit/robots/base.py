@@ -57,6 +57,13 @@ class RobotBackend(ABC):
     def command_gripper(self, side: str, opening_m: float) -> None:
         """A gripper opening target [m] for one arm."""
 
+    def command_gripper_holding(self, side: str, opening_m: float, holding_force_n: float) -> None:
+        """A gripper opening target [m] with the holding force to squeeze an object with [N]
+        (``math.inf``: the gripper's own limit), what the live pipeline's haptic coupling commands
+        (spec/haptics.md, "Force reflection"). Baxter's electric gripper takes both; the default,
+        for a gripper without a force setting, commands the opening alone."""
+        self.command_gripper(side, opening_m)
+
     @abstractmethod
     def hold(self, side: str | None = None) -> None:
         """Hold one arm (or all, for None) still at its measured joints."""

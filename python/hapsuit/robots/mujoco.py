@@ -6,10 +6,13 @@ Baxter's JointCommand position mode: the arm moves toward the newest target at m
 velocity limit times the speed ratio (``/robot/limb/<side>/set_speed_ratio``, default 0.3), inside
 the URDF's position limits, and its servos track that moving set-point. The gripper reports its
 force as Baxter's electric gripper does: an estimate from its motor (the finger servo's force),
-not the contact force. Time is an input: :meth:`MujocoRobot.advance` moves the world on.
+not the contact force, limited to the holding force it was commanded with
+(:meth:`MujocoRobot.command_gripper_holding`). Time is an input: :meth:`MujocoRobot.advance` moves the world on.
 """
 
 from __future__ import annotations
+
+import math
 
 import mujoco
 import numpy as np
@@ -49,6 +52,7 @@ class MujocoRobot(RobotBackend):
         self._setpoint = {s: BAXTER_NEUTRAL_Q_RAD.copy() for s in SIDES}
         self._opening_target = {s: GRIPPER.closed_opening_m + GRIPPER.stroke_m for s in SIDES}
         self._finger_ctrl = {s: GRIPPER.stroke_m / 2 for s in SIDES}
+        self._holding_n = {s: GRIPPER.max_force_n for s in SIDES}
         self._stopped = False
         self.refused_commands = 0
         self.clamped_commands = 0
@@ -85,12 +89,31 @@ class MujocoRobot(RobotBackend):
         self._target[side] = clamped
 
     def command_gripper(self, side: str, opening_m: float) -> None:
+        """An opening target [m] at the gripper's largest force (``GRIPPER.max_force_n``)."""
+        self.command_gripper_holding(side, opening_m, math.inf)
+
+    def command_gripper_holding(self, side: str, opening_m: float, holding_force_n: float) -> None:
+        """An opening target [m] and the holding force [N]: each finger's servo is limited to
+        that force (``math.inf`` or more than ``GRIPPER.max_force_n``: that), so the gripper
+        stops on an object where its squeeze reaches the holding force and holds it so, as
+        Baxter's electric gripper with its moving and holding force set to it."""
         self._check_side(side)
+        if not math.isfinite(opening_m) or math.isnan(holding_force_n):
+            raise ValueError(f"{side} gripper: opening {opening_m!r} m and holding force "
+                             f"{holding_force_n!r} N must be numbers (the opening finite)")
         if self._stopped:
             self.refused_commands += 1
             return
         g = GRIPPER
         self._opening_target[side] = float(np.clip(opening_m, g.closed_opening_m, g.closed_opening_m + g.stroke_m))
+        self._holding_n[side] = float(np.clip(holding_force_n, 0.0, g.max_force_n))
+        for a in self._finger_act[side]:
+            self.model.actuator_forcerange[a] = (-self._holding_n[side], self._holding_n[side])
+
+    def holding_force_n(self, side: str) -> float:
+        """The holding force the gripper was last commanded [N] (its servos' force limit)."""
+        self._check_side(side)
+        return self._holding_n[side]
 
     def hold(self, side: str | None = None) -> None:
         for s in [side] if side else SIDES:
