@@ -113,9 +113,10 @@ impl PyPinchStation {
 
 /// The haptic evaluation (`hapsuit_core::haptics::evaluate`) of one side's samples: per instant
 /// t [s], the force rendered F [N], the finger distance x_f [m], the gripper's force estimate [N]
-/// and the simulator's contact truth. A dict of the measures.
+/// and the simulator's contact truth; the lag searched in [min_lag_s, max_lag_s]. A dict of the
+/// measures.
 #[pyfunction]
-#[pyo3(signature = (t_s, force_n, x_f_m, gripper_force_n, contact, deadband_n = 0.2, settle_s = 0.1, max_lag_s = 0.5))]
+#[pyo3(signature = (t_s, force_n, x_f_m, gripper_force_n, contact, deadband_n = 0.2, settle_s = 0.1, min_lag_s = 0.0, max_lag_s = 0.5))]
 #[allow(clippy::too_many_arguments)]
 fn haptic_evaluate<'py>(
     py: Python<'py>,
@@ -126,10 +127,11 @@ fn haptic_evaluate<'py>(
     contact: Vec<bool>,
     deadband_n: f64,
     settle_s: f64,
+    min_lag_s: f64,
     max_lag_s: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let trace = HapticTrace { t_s: &t_s, force_n: &force_n, x_f_m: &x_f_m, gripper_force_n: &gripper_force_n, contact: &contact };
-    let params = EvalParams { deadband_n, settle_s, max_lag_s, ..EvalParams::default() };
+    let params = EvalParams { deadband_n, settle_s, min_lag_s, max_lag_s, ..EvalParams::default() };
     let m = evaluate(&trace, &params).map_err(value_error)?;
     let d = PyDict::new(py);
     d.set_item("free_s", m.free_s)?;

@@ -156,9 +156,20 @@ fn run(method: CouplingMethod, extra_delay_ms: f64, loss: f64, seed: u64) -> Run
     out
 }
 
-fn measure(r: &Run) -> HapticMetrics {
+fn measure_with(r: &Run, params: &EvalParams) -> HapticMetrics {
     let trace = HapticTrace { t_s: &r.t_s, force_n: &r.force_n, x_f_m: &r.x_f_m, gripper_force_n: &r.gripper_force_n, contact: &r.contact };
-    evaluate(&trace, &EvalParams::default()).unwrap()
+    evaluate(&trace, params).unwrap()
+}
+
+fn measure(r: &Run) -> HapticMetrics {
+    measure_with(r, &EvalParams::default())
+}
+
+/// The contact error with the rendered force taken as the gripper's delayed by exactly the link's
+/// one-way delay (issue 14's wording), not at the best lag.
+fn contact_error_at_one_way_n(r: &Run, extra_ms: f64) -> f64 {
+    let lag = one_way_s(extra_ms);
+    measure_with(r, &EvalParams { min_lag_s: lag, max_lag_s: lag, ..EvalParams::default() }).contact_error_rms_n
 }
 
 fn dump(name: &str, r: &Run) {
@@ -184,11 +195,15 @@ fn assert_free_in_air(label: &str, m: &HapticMetrics) {
 }
 
 /// Issue 14's figures in contact: from 100 ms after each touch the rendered force follows the
-/// gripper's within 1 N RMS, at a lag within the round trip and the host's tick, and the
-/// passivity observer never sees net energy given to the finger.
-fn assert_feels_the_object(label: &str, m: &HapticMetrics, extra_ms: f64) {
+/// gripper's within 1 N RMS, at a lag within the round trip and the host's tick and also at
+/// exactly the link's one-way delay, and the passivity observer never sees net energy given to
+/// the finger.
+fn assert_feels_the_object(label: &str, r: &Run, m: &HapticMetrics, extra_ms: f64) {
     assert!(m.contacts == 3, "{label}: {} contacts, not one per object (a contact that chatters on and off)", m.contacts);
     assert!(m.contact_error_rms_n <= 1.0, "{label}: contact force off the gripper's by {} N RMS", m.contact_error_rms_n);
+    let at_one_way = contact_error_at_one_way_n(r, extra_ms);
+    println!("{label}: contact error at the one-way delay ({:.0} ms): {at_one_way:.3} N RMS", one_way_s(extra_ms) * 1e3);
+    assert!(at_one_way <= 1.0, "{label}: contact force off the gripper's delayed by the one-way delay by {at_one_way} N RMS");
     assert!(m.contact_lag_s <= 2.0 * one_way_s(extra_ms) + 0.03, "{label}: lag {} s", m.contact_lag_s);
     assert!(m.energy_max_j <= 0.0, "{label}: the finger was given {} J net", m.energy_max_j);
 }
@@ -199,7 +214,7 @@ fn force_reflection_feels_right_on_the_link_as_it_is() {
     dump("reflect_0ms", &r);
     let m = measure(&r);
     assert_free_in_air("reflect", &m);
-    assert_feels_the_object("reflect", &m, 0.0);
+    assert_feels_the_object("reflect", &r, &m, 0.0);
 }
 
 /// With 50 and 100 ms more each way and 10 % loss both ways: the same figures, free and in
@@ -215,7 +230,7 @@ fn force_reflection_feels_right_through_delay_and_loss() {
             let label = format!("reflect, +{extra_ms} ms, 10 % loss, seed {seed}");
             let m = measure(&r);
             assert_free_in_air(&label, &m);
-            assert_feels_the_object(&label, &m, extra_ms);
+            assert_feels_the_object(&label, &r, &m, extra_ms);
         }
     }
 }

@@ -27,7 +27,9 @@ pub struct EvalParams {
     pub deadband_n: f64,
     /// The contact error starts this long after each touch [s].
     pub settle_s: f64,
-    /// The lag of the rendered force is searched in [0, max_lag_s] [s].
+    /// The lag of the rendered force is searched in [min_lag_s, max_lag_s] [s] (equal: the error
+    /// at that lag, e.g. the link's one-way delay).
+    pub min_lag_s: f64,
     pub max_lag_s: f64,
     /// The device's own damping at the finger [N·s/m]: the port the passivity observer watches is
     /// the device's (motor and mechanism) at the finger, F − b·ẋ_f, as in Colgate's condition.
@@ -36,7 +38,7 @@ pub struct EvalParams {
 
 impl Default for EvalParams {
     fn default() -> Self {
-        Self { deadband_n: 0.2, settle_s: 0.1, max_lag_s: 0.5, device_damping_n_s_per_m: super::PinchDevice::spec().damping_n_s_per_m }
+        Self { deadband_n: 0.2, settle_s: 0.1, min_lag_s: 0.0, max_lag_s: 0.5, device_damping_n_s_per_m: super::PinchDevice::spec().damping_n_s_per_m }
     }
 }
 
@@ -137,12 +139,13 @@ pub fn evaluate(trace: &HapticTrace, params: &EvalParams) -> Result<HapticMetric
     }
     if !counted.is_empty() {
         let step = (trace.t_s[n - 1] - trace.t_s[0]) / (n - 1) as f64;
-        let lags = (params.max_lag_s / step).floor() as usize;
+        let lags = ((params.max_lag_s - params.min_lag_s).max(0.0) / step).floor() as usize;
         let error = |lag: f64| {
             let sq: f64 = counted.iter().map(|&k| (trace.force_n[k] - at(trace.t_s, trace.gripper_force_n, trace.t_s[k] - lag)).powi(2)).sum();
             rms(sq, counted.len())
         };
-        let (lag, err) = (0..=lags).map(|i| (i as f64 * step, error(i as f64 * step))).min_by(|a, b| a.1.total_cmp(&b.1)).expect("lag 0 at least");
+        let lag_at = |i: usize| params.min_lag_s + i as f64 * step;
+        let (lag, err) = (0..=lags).map(|i| (lag_at(i), error(lag_at(i)))).min_by(|a, b| a.1.total_cmp(&b.1)).expect("min_lag_s at least");
         m.contact_lag_s = lag;
         m.contact_error_rms_n = err;
     }
@@ -189,9 +192,14 @@ mod tests {
         assert_eq!(m.contacts, 1);
         assert!((m.contact_s - 4.9).abs() < 0.02, "{m:?}");
         // Nothing in free air, an offset of 1 N in contact.
-        let m = run(&trace(|t, c| if c { grip(t) + 1.0 } else { 0.0 }, grip));
+        let v = trace(|t, c| if c { grip(t) + 1.0 } else { 0.0 }, grip);
+        let m = run(&v);
         assert_eq!((m.free_force_rms_n, m.free_reversals_per_s), (0.0, 0.0));
         assert!((m.contact_error_rms_n - 1.0).abs() < 1e-9 && m.contact_lag_s == 0.0, "{m:?}");
+        // At a lag fixed off the best one (min = max): the error there, 1 N + 50 ms × 1 N/s.
+        let p = EvalParams { min_lag_s: 0.05, max_lag_s: 0.05, ..EvalParams::default() };
+        let m = evaluate(&HapticTrace { t_s: &v.0, force_n: &v.1, x_f_m: &v.2, gripper_force_n: &v.3, contact: &v.4 }, &p).unwrap();
+        assert!((m.contact_lag_s - 0.05).abs() < 1e-12 && (m.contact_error_rms_n - 1.05).abs() < 1e-9, "{m:?}");
     }
 
     #[test]
