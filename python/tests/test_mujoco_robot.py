@@ -129,6 +129,9 @@ def test_the_holding_force_is_the_grips_force(holding_n):
     assert robot.gripper_force_n("right") == pytest.approx(holding_n, rel=0.03)
     assert robot.holding_force_n("right") == holding_n
     assert slip_m < 0.005, f"slipped {slip_m * 1000:.1f} mm in 1 s"
+    # The contact truth (for the haptic evaluation): the push on each pad; none on the other side.
+    assert robot.gripper_contact_truth_n("right") == pytest.approx(normal_n / 2, rel=1e-9)
+    assert robot.gripper_contact_truth_n("left") == 0.0
 
 
 def test_a_holding_force_too_light_for_friction_lets_the_object_slip():

@@ -39,6 +39,27 @@ def test_arm_follows_commands_and_gripper_closes_on_object(ros):
         assert opened.gripper_force_n == 0.0
 
 
+def test_the_holding_force_configures_the_grippers_moving_and_holding_force(ros):
+    """command_gripper_holding reaches the gripper as a "configure" of its moving and holding
+    force (% of gripper_max_force_n) before the "go": the simulated gripper squeezes the object
+    at 40 % with that force, not with its largest; a new holding force is configured anew."""
+    ros.start_sim("--object-pct", "40")
+    with backend_for(ros, speed_ratio=1.0) as robot:
+        def squeeze(holding_n: float, seconds: float = 1.0) -> float:
+            t_end = time.monotonic() + seconds
+            while time.monotonic() < t_end:
+                robot.command_joints("left", NEUTRAL)
+                robot.command_gripper_holding("left", 0.0, holding_n)
+                time.sleep(0.01)
+            return robot.read_state().arms["left"].gripper_force_n
+
+        assert squeeze(7.0, 1.5) == pytest.approx(7.0, abs=0.05)  # 20 % of 35 N
+        assert squeeze(12.0) == pytest.approx(12.0, abs=0.05)
+        assert squeeze(float("inf")) == pytest.approx(robot.gripper_max_force_n)
+        with pytest.raises(ValueError, match="holding force"):
+            robot.command_gripper_holding("left", 0.0, float("nan"))
+
+
 def test_endpoint_state_is_read_back(ros):
     ros.start_sim()
     with backend_for(ros) as robot:

@@ -27,6 +27,12 @@ pub struct PyBackend {
     has_release_estop: bool,
     /// Whether it knows a simulated world's objects (`objects()`, as `MujocoRobot`).
     has_objects: bool,
+    /// Whether its gripper takes a holding force (`command_gripper_holding(side, opening_m,
+    /// holding_force_n)`, `hapsuit.robots.base.RobotBackend`'s); without, the opening alone.
+    has_holding: bool,
+    /// Whether it knows a simulated gripper's contact truth (`gripper_contact_truth_n(side)`, as
+    /// `MujocoRobot`): recorded beside the run for `hapsuit eval haptics`, never controlled by.
+    has_contact_truth: bool,
 }
 
 fn slot(side: Side) -> usize {
@@ -88,6 +94,8 @@ impl PyBackend {
             has_estop: obj.hasattr("estop")?,
             has_release_estop: obj.hasattr("release_estop")?,
             has_objects: obj.hasattr("objects")?,
+            has_holding: obj.hasattr("command_gripper_holding")?,
+            has_contact_truth: obj.hasattr("gripper_contact_truth_n")?,
             obj: obj.clone().unbind(),
             sides,
             joint_names,
@@ -170,6 +178,19 @@ impl RobotBackend for PyBackend {
         Python::attach(|py| self.obj.bind(py).call_method1("command_gripper", (side.name(), opening_m)).map(drop).map_err(|e| failed(py, e)))
     }
 
+    /// The object's `command_gripper_holding(side, opening_m, holding_force_n)` (MuJoCo: the
+    /// fingers' force limit; Baxter: the gripper's moving and holding force), else its
+    /// `command_gripper`.
+    fn command_gripper_holding(&mut self, side: Side, opening_m: f64, holding_force_n: f64) -> Result<(), BackendError> {
+        if !self.has_holding {
+            return self.command_gripper(side, opening_m);
+        }
+        self.check(side)?;
+        Python::attach(|py| {
+            self.obj.bind(py).call_method1("command_gripper_holding", (side.name(), opening_m, holding_force_n)).map(drop).map_err(|e| failed(py, e))
+        })
+    }
+
     fn hold(&mut self, side: Option<Side>) -> Result<(), BackendError> {
         if let Some(s) = side {
             self.check(s)?;
@@ -209,6 +230,21 @@ impl RobotBackend for PyBackend {
                     e.print(py);
                     Vec::new()
                 }
+            }
+        })
+    }
+
+    /// The object's `gripper_contact_truth_n(side)`: a simulated world's true push of the object
+    /// on the fingers [N]; a malformed answer is printed and counts as none.
+    fn gripper_contact_truth_n(&self, side: Side) -> Option<f64> {
+        if !self.has_contact_truth || !self.sides.contains(&side) {
+            return None;
+        }
+        Python::attach(|py| match self.obj.bind(py).call_method1("gripper_contact_truth_n", (side.name(),)).and_then(|f| f.extract::<f64>()) {
+            Ok(f) => Some(f),
+            Err(e) => {
+                e.print(py);
+                None
             }
         })
     }

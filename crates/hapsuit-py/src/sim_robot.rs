@@ -110,6 +110,17 @@ impl PySimBaxter {
         self.sim.command_gripper(i, opening_m).map_err(|e| PyRuntimeError::new_err(e.to_string()))
     }
 
+    /// A gripper opening [m] and holding force [N] (`inf`: the gripper's largest): its drive
+    /// stalls where the squeeze reaches that force. A ValueError for a non-finite opening or a
+    /// NaN force, a RuntimeError while emergency-stopped.
+    fn command_gripper_holding(&mut self, side: &str, opening_m: f64, holding_force_n: f64) -> PyResult<()> {
+        if !opening_m.is_finite() || holding_force_n.is_nan() {
+            return Err(PyValueError::new_err(format!("opening_m must be finite and holding_force_n a number, got {opening_m} and {holding_force_n}")));
+        }
+        let i = self.side(side)?;
+        self.sim.command_gripper_holding(i, opening_m, holding_force_n).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
     /// The robot's own stop: the arms hold, the grippers keep their grip, commands are refused
     /// until `release_estop()`.
     fn estop(&mut self) {

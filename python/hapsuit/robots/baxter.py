@@ -226,11 +226,28 @@ class BaxterBackend(RobotBackend):
         self._child.send({"type": "joints", "side": side, "q_rad": q.tolist()}, key=("arm", side))
 
     def command_gripper(self, side: str, opening_m: float) -> None:
+        """An opening target, the gripper's force settings left as they are."""
+        self._send_gripper(side, opening_m, None)
+
+    def command_gripper_holding(self, side: str, opening_m: float, holding_force_n: float) -> None:
+        """An opening target and the holding force [N] (``math.inf``: the gripper's largest): the
+        ROS side configures the electric gripper's moving and holding force to it, in % of
+        ``gripper_max_force_n`` (``topics.gripper_force_args``), before the ``go``, and again
+        whenever it changes by more than 1 %."""
+        if math.isnan(holding_force_n):
+            raise ValueError(f"gripper holding force for {side} must be a number, got {holding_force_n}")
+        pct = min(max(holding_force_n / self.gripper_max_force_n * 100.0, 0.0), 100.0)
+        self._send_gripper(side, opening_m, pct)
+
+    def _send_gripper(self, side: str, opening_m: float, force_pct: float | None) -> None:
         self._check_side(side)
         if not math.isfinite(opening_m):
             raise ValueError(f"gripper opening for {side} must be finite, got {opening_m}")
         pct = min(max((opening_m - self.gripper_closed_m) / self.gripper_stroke_m * 100.0, 0.0), 100.0)
-        self._child.send({"type": "gripper", "side": side, "position_pct": pct}, key=("grip", side))
+        frame = {"type": "gripper", "side": side, "position_pct": pct}
+        if force_pct is not None:
+            frame["force_pct"] = force_pct
+        self._child.send(frame, key=("grip", side))
 
     def hold(self, side: str | None = None) -> None:
         for s in self._sides if side is None else [side]:

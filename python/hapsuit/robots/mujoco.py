@@ -158,6 +158,23 @@ class MujocoRobot(RobotBackend):
         f = [-self.data.actuator_force[a] for a in self._finger_act[side]]
         return float(max(0.0, np.mean(f)))
 
+    def gripper_contact_truth_n(self, side: str) -> float:
+        """The simulator's truth of one gripper [N]: the objects' normal push on its two pads,
+        their mean (0: touching nothing). For evaluation only (``hapsuit eval haptics``' free
+        motion and contact); the pipeline never controls by it."""
+        self._check_side(side)
+        m, d = self.model, self.data
+        pads = {m.geom(f"{side}_pad_{k}").id for k in (0, 1)}
+        objects = {m.body(name).id for name in self.object_names}
+        total, f = 0.0, np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            for pad, other in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
+                if pad in pads and int(m.geom_bodyid[other]) in objects:
+                    mujoco.mj_contactForce(m, d, i, f)
+                    total += f[0]
+        return total / 2.0
+
     def objects(self) -> list[tuple[str, list[float], str | None]]:
         """The world's objects as the pipeline's snapshot and the dashboard show them: (name,
         centre [m, base frame], the side whose two finger pads both touch it, or None)."""

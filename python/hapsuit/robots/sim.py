@@ -51,6 +51,11 @@ class SimRobot(RobotBackend):
     def command_gripper(self, side: str, opening_m: float) -> None:
         self._sim.command_gripper(side, float(opening_m))
 
+    def command_gripper_holding(self, side: str, opening_m: float, holding_force_n: float) -> None:
+        """An opening [m] and holding force [N]: the simulated gripper's drive stalls where its
+        squeeze reaches that force (``math.inf``: its largest, 35 N)."""
+        self._sim.command_gripper_holding(side, float(opening_m), float(holding_force_n))
+
     def hold(self, side: str | None = None) -> None:
         for s in [side] if side else self.sides():
             self._sim.hold(s)

@@ -12,7 +12,10 @@ It receives targets over the channel (``joints``, ``gripper``, ``hold``, ``enabl
   ``stale_after_s`` or a hold was asked (the hold point is latched once, where the arm is);
 - clamp it to the URDF's position limits, move the sent command towards it by at most the URDF's
   velocity limit × the tick, and publish it as a position-mode JointCommand;
-- send the gripper ``go`` positions (at most every ``gripper_period_s``), never while holding.
+- send the gripper ``go`` positions (at most every ``gripper_period_s``), never while holding;
+  when a holding force was commanded and it changed by more than ``FORCE_DEADBAND_PCT``, a
+  ``configure`` of the moving and holding force (``topics.gripper_force_args``) and the ``go``
+  again after it.
 It enables the robot (``/robot/set_super_enable`` until ``/robot/state`` says so) at the start and
 when the robot comes back after falling silent, but not after someone else disabled it. ``estop``
 publishes ``/robot/set_super_stop`` at once (from the channel's thread, not at the next tick) and
@@ -42,6 +45,7 @@ from .limits import parse_limits
 CALIBRATE_RETRY_S = 1.0
 ENABLE_RETRY_S = 0.2
 CATCH_UP_PERIODS = 5  # a loop later than this many ticks restarts its schedule instead
+FORCE_DEADBAND_PCT = 1.0  # a holding force is configured again when it changed by more [% of max]
 
 
 class Arm:
@@ -59,6 +63,8 @@ class Arm:
         self.sent: list[float] | None = None  # the last published command
         self.gripper_pct: float | None = None
         self.gripper_sent_pct: float | None = None
+        self.gripper_force_pct: float | None = None  # None: the gripper's force settings left alone
+        self.gripper_force_sent_pct: float | None = None
         self.t_gripper_sent = -1e9
         self.t_calibrate_sent = -1e9
 
@@ -159,6 +165,8 @@ class BaxterSide:
                 arm.t_target, arm.hold_requested, arm.engaged = time.monotonic(), False, True
             elif kind == "gripper" and arm is not None:
                 arm.gripper_pct = min(max(float(frame["position_pct"]), 0.0), 100.0)
+                if frame.get("force_pct") is not None:
+                    arm.gripper_force_pct = min(max(float(frame["force_pct"]), 0.0), 100.0)
             elif kind == "hold":
                 for a in self.arms.values() if arm is None else [arm]:
                     a.hold_requested, a.engaged = True, True
@@ -206,24 +214,36 @@ class BaxterSide:
         arm.sent = [lim.step_towards(q_i, g_i, dt_s) for lim, q_i, g_i in zip(arm.limits, arm.sent, goal)]
         return list(arm.sent)
 
-    def _gripper_command(self, arm: Arm, now: float):
+    def _gripper_commands(self, arm: Arm, now: float) -> list[tuple]:
+        """The gripper commands to publish this tick, in order: (id, command, args) each."""
         state = self.grippers.get(arm.side)
         if state is None or arm.side not in self.pub_grip:
-            return None
+            return []
         if self.pub_grip[arm.side].get_num_connections() == 0:
-            return None  # a message published before the robot has connected would be lost
+            return []  # a message published before the robot has connected would be lost
         if state.calibrated != 1:
             if now - arm.t_calibrate_sent > CALIBRATE_RETRY_S:
                 arm.t_calibrate_sent = now
-                return state.id, "calibrate", ""
-            return None
+                return [(state.id, "calibrate", "")]
+            return []
         if arm.holding or arm.gripper_pct is None or self.estopped:
-            return None  # the gripper command stops while the arm holds: it keeps its grip
-        changed = arm.gripper_sent_pct is None or abs(arm.gripper_pct - arm.gripper_sent_pct) > 0.05
-        if changed and now - arm.t_gripper_sent >= float(self.cfg["gripper_period_s"]):
-            arm.gripper_sent_pct, arm.t_gripper_sent = arm.gripper_pct, now
-            return state.id, "go", json.dumps({"position": round(arm.gripper_pct, 2)})
-        return None
+            return []  # the gripper command stops while the arm holds: it keeps its grip
+        if now - arm.t_gripper_sent < float(self.cfg["gripper_period_s"]):
+            return []
+        out = []
+        force = arm.gripper_force_pct
+        if force is not None and (arm.gripper_force_sent_pct is None
+                                  or abs(force - arm.gripper_force_sent_pct) > FORCE_DEADBAND_PCT):
+            arm.gripper_force_sent_pct = force
+            out.append((state.id, "configure", json.dumps(topics.gripper_force_args(force))))
+        # after a new force the go again (the holding force is what a move ends with), as well
+        # as for a new position
+        if out or arm.gripper_sent_pct is None or abs(arm.gripper_pct - arm.gripper_sent_pct) > 0.05:
+            arm.gripper_sent_pct = arm.gripper_pct
+            out.append((state.id, "go", json.dumps({"position": round(arm.gripper_pct, 2)})))
+        if out:
+            arm.t_gripper_sent = now
+        return out
 
     def _enable_action(self, now: float):
         """What to publish to keep the robot in the wanted state: 'reset' (our stop released),
@@ -295,7 +315,7 @@ class BaxterSide:
                 robot_live = now - self.t_joints <= silent_s
                 enable = self._enable_action(now)
                 commands = {s: self._arm_command(a, now, robot_live) for s, a in self.arms.items()}
-                grips = {s: self._gripper_command(a, now) for s, a in self.arms.items()}
+                grips = {s: self._gripper_commands(a, now) for s, a in self.arms.items()}
                 frame = None if robot_live else self._state_frame(now, robot_live)
                 enabled = bool(self.robot and self.robot.enabled)
             if enable == "enable":
@@ -310,8 +330,8 @@ class BaxterSide:
                         self.pub_cmd[side].publish(bmsg.JointCommand(
                             mode=topics.POSITION_MODE, command=cmd, names=self.arms[side].names))
                         self.published[side] += 1
-                for side, g in grips.items():
-                    if g is not None:
+                for side, cmds in grips.items():
+                    for g in cmds:
                         self.sequence += 1
                         self.pub_grip[side].publish(bmsg.EndEffectorCommand(
                             id=g[0], command=g[1], args=g[2], sender="hapsuit", sequence=self.sequence))

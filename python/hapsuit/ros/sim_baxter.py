@@ -16,7 +16,8 @@ no endpoint state):
   ``joint_command_timeout`` (default 0.2 s) holds where it is;
 - the electric grippers: ``calibrate`` (takes 0.2 s), then ``go`` {"position": 0..100} moves the
   fingers at 200 %/s; with ``--object-pct P`` an object between the fingers stops them at P %, and
-  the grip force then rises with the commanded squeeze (EndEffectorState, ``--rate`` Hz).
+  the grip force then rises with the commanded squeeze up to the holding force (EndEffectorState,
+  ``--rate`` Hz); ``configure`` {"holding_force": 0..100, ...} sets that (100 % until configured).
 With ``--world SCENE.toml`` the arms, grippers and objects are instead the core's simulated Baxter
 (``hapsuit.robots.sim.SimRobot``: servo lag, velocity limits, grippers that stop on and squeeze
 the scene's objects, which they carry and put down); the speed ratio is then not modelled. It needs
@@ -98,6 +99,7 @@ class SimGripper:
         self.calibrated = False
         self.t_calibrate: float | None = None
         self.object_pct = object_pct
+        self.holding_pct = 100.0
         self.last_command = ""
 
     def on_command(self, cmd) -> None:
@@ -110,6 +112,12 @@ class SimGripper:
             except (ValueError, KeyError, TypeError):
                 return
             self.target = min(max(self.target, 0.0), 100.0)
+        elif cmd.command == "configure":
+            try:
+                holding = float(json.loads(cmd.args or "{}")["holding_force"])
+            except (ValueError, KeyError, TypeError):
+                return
+            self.holding_pct = min(max(holding, 0.0), 100.0)
 
     def step(self, dt_s: float) -> None:
         if self.t_calibrate is not None and time.monotonic() - self.t_calibrate > CALIBRATION_S:
@@ -120,7 +128,7 @@ class SimGripper:
         self.position += step
         on_object = self.object_pct is not None and self.position <= self.object_pct + 1e-6
         squeeze = max(0.0, self.object_pct - self.target) if on_object else 0.0
-        self.force = min(100.0, SQUEEZE_FORCE_PCT_PER_PCT * squeeze)
+        self.force = min(self.holding_pct, SQUEEZE_FORCE_PCT_PER_PCT * squeeze)
 
     def message(self):
         s = bmsg.EndEffectorState()
@@ -183,7 +191,8 @@ class WorldGripper(SimGripper):
     def step(self, dt_s: float) -> None:
         if self.t_calibrate is not None and time.monotonic() - self.t_calibrate > CALIBRATION_S:
             self.calibrated, self.t_calibrate = True, None
-        self.robot.command_gripper(self.side, self.target / 100.0 * self.stroke_m)
+        self.robot.command_gripper_holding(self.side, self.target / 100.0 * self.stroke_m,
+                                           self.holding_pct / 100.0 * self.max_force_n)
 
     def after_advance(self) -> None:
         a = self.robot.read_state().arms[self.side]

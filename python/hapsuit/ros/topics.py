@@ -22,6 +22,22 @@ POSITION_MODE = 1  # JointCommand.POSITION_MODE
 # newtons; they are assumptions (not measured here) and BaxterBackend takes both as parameters.
 GRIPPER_STROKE_M = 0.044
 GRIPPER_MAX_FORCE_N = 35.0
+# The electric gripper's parameters (EndEffectorCommand "configure", JSON args, each 0..100 %):
+# velocity, moving_force (the force at which a move stops), holding_force (the force it goes on
+# squeezing with after the move ended, on the object or at the position) and dead_zone.
+# baxter_interface's Gripper sends all four together (its defaults 50, 40, 30, 5 after
+# calibrating); hapsuit sets both forces to the holding force it is commanded
+# (RobotBackend.command_gripper_holding) and keeps the SDK's velocity and dead zone.
+GRIPPER_VELOCITY_PCT = 50.0
+GRIPPER_DEAD_ZONE_PCT = 5.0
+
+
+def gripper_force_args(force_pct: float) -> dict:
+    """The "configure" arguments for a gripper that moves and holds with ``force_pct`` % of its
+    largest force."""
+    pct = round(min(max(float(force_pct), 0.0), 100.0), 2)
+    return {"velocity": GRIPPER_VELOCITY_PCT, "moving_force": pct, "holding_force": pct,
+            "dead_zone": GRIPPER_DEAD_ZONE_PCT}
 
 
 def joint_names(side: str) -> list[str]:
