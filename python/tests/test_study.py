@@ -26,8 +26,13 @@ def test_operators_are_drawn_inside_the_stated_ranges_and_differ():
 
 
 @pytest.fixture(scope="module")
-def two_trials():
-    return run_study(2, workers=2)
+def recordings(tmp_path_factory):
+    return tmp_path_factory.mktemp("study")
+
+
+@pytest.fixture(scope="module")
+def two_trials(recordings):
+    return run_study(2, workers=2, record_dir=recordings)
 
 
 def test_two_trials_go_through_the_whole_chain_and_place_their_objects(two_trials):
@@ -39,6 +44,22 @@ def test_two_trials_go_through_the_whole_chain_and_place_their_objects(two_trial
         assert r.moved_m >= 0.5 and r.placement_error_m <= 0.05
         assert 5.0 < r.completion_time_s < r.sim_time_s
     assert [r.object for r in two_trials] == ["tennis_ball", "small_plastic_bottle"]
+
+
+def test_the_pinch_device_feels_the_mujoco_grip_as_issue_14_asks(two_trials, recordings):
+    """The whole chain's haptics on MuJoCo's contact truth (``hapsuit eval haptics`` on each
+    trial's recording): next to nothing and no chatter in free motion, the gripper's force (its
+    holding force, the finger's) within 1 N RMS in contact, never net energy to the finger."""
+    from hapsuit.commands.eval_haptics import evaluate_recording
+
+    for r in two_trials:
+        m = evaluate_recording(recordings / f"trial_{r.seed:02d}.mcap")["right"]
+        print(r.seed, r.object, m)
+        assert m["contacts"] >= 1 and m["contact_s"] > 1.0, m
+        assert m["free_force_rms_n"] <= 0.3 and m["free_reversals_per_s"] <= 1.0, m
+        assert m["contact_error_rms_n"] <= 1.0, m
+        assert m["energy_max_j"] <= 0.0, m
+        assert r.peak_grip_force_n <= 20.0 + 0.5, "the gripper squeezes with the finger's force (at most f_max)"
 
 
 def test_the_summary_has_table_3s_columns(two_trials):
