@@ -62,44 +62,11 @@ def contact_forces_on(robot: MujocoRobot, body_name: str) -> tuple[float, np.nda
     return normal, net
 
 
-@pytest.mark.parametrize("name", list(OBJECTS))
-def test_a_held_object_stays_and_its_weight_is_carried_by_friction(name):
-    """Each object squeezed between the right gripper's pads, gripper pointing down, gravity on: it
-    stays put (< 5 mm over 1 s), the contacts carry exactly its weight, the normal force is what
-    friction needs (μ·N ≥ m·g), and the gripper's motor estimate is the force on each pad."""
-    o = OBJECTS[name]
-    robot = MujocoRobot(objects=[(name, 0.3, 0.0)])  # off the table: only the pads can hold it
-    m, d = robot.model, robot.data
-    grip = d.body("right_gripper")
-    R = grip.xmat.reshape(3, 3).copy()
-    tip = grip.xpos + R[:, 2] * BAXTER_FINGERTIP_PAST_GRIPPER_M
-    adr = m.joint(f"{name}_free").qposadr[0]
-    d.qpos[adr:adr + 3] = tip - 0.035 * R[:, 2]
-    d.qpos[adr + 3:adr + 7] = [1, 0, 0, 0]
-    # The fingers start touching the object, so it does not fall while they close.
-    touching = (2 * o.radius_m - GRIPPER.closed_opening_m) / 2
-    d.qpos[robot._finger_q["right"]] = touching
-    robot._finger_ctrl["right"] = touching
-    robot.command_gripper("right", 0.0)
-    robot.advance(0.5)
-    start = R.T @ (d.body(name).xpos - grip.xpos)
-    robot.advance(1.0)
-    slip_m = np.linalg.norm(R.T @ (d.body(name).xpos - grip.xpos) - start)
-    assert slip_m < 0.005, f"{name} slipped {slip_m * 1000:.1f} mm in 1 s"
-    normal_n, net_n = contact_forces_on(robot, name)
-    weight_n = o.mass_kg * G_M_S2
-    assert net_n[2] == pytest.approx(weight_n, rel=0.02)
-    assert np.hypot(net_n[0], net_n[1]) < 0.02 * weight_n
-    mu = min(o.friction, GRIPPER.friction[0])
-    assert mu * normal_n >= weight_n
-    assert robot.gripper_force_n("right") == pytest.approx(normal_n / 2, rel=0.05)
-    assert robot.gripper_force_n("right") <= GRIPPER.max_force_n + 1e-9
-
-
 def squeeze_held(name: str, holding_force_n: float, seconds: float = 1.5) -> tuple[MujocoRobot, float]:
-    """``name`` squeezed between the right gripper's pads (gripper pointing down, off the table)
-    by a closing command with ``holding_force_n``; the robot and how far the object slipped [m]
-    in the gripper over the last second."""
+    """``name`` squeezed between the right gripper's pads (gripper pointing down, off the table:
+    only the pads can hold it) by a closing command with ``holding_force_n``, the fingers starting
+    at the object so it does not fall while they close; the robot and how far the object slipped
+    [m] in the gripper over the last second."""
     o = OBJECTS[name]
     robot = MujocoRobot(objects=[(name, 0.3, 0.0)])
     m, d = robot.model, robot.data
@@ -117,6 +84,24 @@ def squeeze_held(name: str, holding_force_n: float, seconds: float = 1.5) -> tup
     start = R.T @ (d.body(name).xpos - grip.xpos)
     robot.advance(1.0)
     return robot, float(np.linalg.norm(R.T @ (d.body(name).xpos - grip.xpos) - start))
+
+
+@pytest.mark.parametrize("name", list(OBJECTS))
+def test_a_held_object_stays_and_its_weight_is_carried_by_friction(name):
+    """Each object squeezed between the right gripper's pads, gripper pointing down, gravity on: it
+    stays put (< 5 mm over 1 s), the contacts carry exactly its weight, the normal force is what
+    friction needs (μ·N ≥ m·g), and the gripper's motor estimate is the force on each pad."""
+    o = OBJECTS[name]
+    robot, slip_m = squeeze_held(name, float("inf"))  # the gripper's largest force
+    assert slip_m < 0.005, f"{name} slipped {slip_m * 1000:.1f} mm in 1 s"
+    normal_n, net_n = contact_forces_on(robot, name)
+    weight_n = o.mass_kg * G_M_S2
+    assert net_n[2] == pytest.approx(weight_n, rel=0.02)
+    assert np.hypot(net_n[0], net_n[1]) < 0.02 * weight_n
+    mu = min(o.friction, GRIPPER.friction[0])
+    assert mu * normal_n >= weight_n
+    assert robot.gripper_force_n("right") == pytest.approx(normal_n / 2, rel=0.05)
+    assert robot.gripper_force_n("right") <= GRIPPER.max_force_n + 1e-9
 
 
 @pytest.mark.parametrize("holding_n", [4.0, 12.0])
