@@ -47,5 +47,11 @@ def test_the_command_prints_and_writes_the_measures(tmp_path, capsys):
     assert main(["eval", "haptics", str(path), "--json", str(out), "--plot", str(tmp_path / "h.png")]) == 0
     assert "RMS of F" in capsys.readouterr().out
     assert json.loads(out.read_text())["right"]["contacts"] == 1
+    # At a fixed lag off the recorded 30 ms (20 ms: one tick of 1 N/s short, 0.01 N) beside the best.
+    assert main(["eval", "haptics", str(path), "--json", str(out), "--at-lag-ms", "20"]) == 0
+    assert "the same at 20 ms lag" in capsys.readouterr().out
+    m = json.loads(out.read_text())["right"]
+    assert abs(m["contact_error_rms_n"]) < 1e-9 and abs(m["contact_error_at_lag_rms_n"] - 0.01) < 1e-6, m
+    assert main(["eval", "haptics", str(path), "--at-lag-ms", "-5"]) == 2
     assert (tmp_path / "h.png").stat().st_size > 0
     assert main(["eval", "haptics", str(tmp_path / "none.mcap")]) == 2

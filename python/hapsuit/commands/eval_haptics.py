@@ -5,8 +5,10 @@ after each touch, the lag at which the rendered force (``/haptic/<side>``) best 
 gripper's own force estimate (``/robot/<side>/gripper``) and the RMS of their difference there;
 and the passivity observer's energy given to the finger since the start (its largest value: ≤ 0
 means never net energy to the finger), at the device's port and for the motor alone. The measures
-are the core's (``hapsuit_core::haptics::evaluate``); ``--plot`` draws x_f, x_g and the forces over
-time. Needs a recording of a simulated robot (the contact truth); see spec/haptics.md."""
+are the core's (``hapsuit_core::haptics::evaluate``); ``--at-lag-ms`` adds the contact error at a
+fixed lag (issue 14 asks for the force delayed by the link's one-way delay); ``--plot`` draws x_f,
+x_g and the forces over time. Needs a recording of a simulated robot (the contact truth); see
+spec/haptics.md."""
 
 from __future__ import annotations
 
@@ -20,7 +22,8 @@ from hapsuit.recording import read_messages
 
 SIDES = ("left", "right")
 # Issue 14's figures, shown beside the measures.
-LIMITS = {"free_force_rms_n": 0.3, "free_reversals_per_s": 1.0, "contact_error_rms_n": 1.0, "energy_max_j": 0.0}
+LIMITS = {"free_force_rms_n": 0.3, "free_reversals_per_s": 1.0, "contact_error_rms_n": 1.0,
+          "contact_error_at_lag_rms_n": 1.0, "energy_max_j": 0.0}
 
 
 def read_sides(path: Path) -> dict[str, dict[str, list]]:
@@ -99,6 +102,9 @@ def plot(sides: dict[str, dict[str, list]], path: Path) -> None:
 def register(subparsers) -> None:
     p = subparsers.add_parser("haptics", help="how the pinch devices felt in a recorded run", description=__doc__)
     p.add_argument("recording", type=Path, metavar="RECORDING", help="a run's .mcap (of a simulated robot)")
+    p.add_argument("--at-lag-ms", type=float, metavar="MS",
+                   help="also the contact error with the rendered force taken MS ms behind the gripper's "
+                        "(e.g. the link's one-way delay)")
     p.add_argument("--plot", type=Path, metavar="FILE.png", help="draw x_f, x_g and the forces over time")
     p.add_argument("--json", type=Path, metavar="FILE", help="also write the measures as JSON here")
     p.set_defaults(func=run)
@@ -118,6 +124,15 @@ def run(args: argparse.Namespace) -> int:
         return 2
     results = {side: _core.haptic_evaluate(s["t_s"], s["force_n"], s["x_f_m"], s["gripper_force_n"], s["contact"])
                for side, s in sides.items()}
+    if args.at_lag_ms is not None:
+        if not 0.0 <= args.at_lag_ms <= 1000.0:
+            print(f"hapsuit eval haptics: --at-lag-ms must be in 0..1000, got {args.at_lag_ms}", file=sys.stderr)
+            return 2
+        lag = args.at_lag_ms * 1e-3
+        for side, s in sides.items():
+            fixed = _core.haptic_evaluate(s["t_s"], s["force_n"], s["x_f_m"], s["gripper_force_n"], s["contact"],
+                                          min_lag_s=lag, max_lag_s=lag)
+            results[side]["contact_error_at_lag_rms_n"] = fixed["contact_error_rms_n"]
     table = Table(title=f"haptics: {args.recording.name}")
     table.add_column("measure")
     for side in results:
@@ -128,6 +143,8 @@ def run(args: argparse.Namespace) -> int:
             ("contact [s]", "contact_s", "{:.1f}"), ("  touches", "contacts", "{}"),
             ("  lag of F behind the gripper's [s]", "contact_lag_s", "{:.3f}"),
             ("  RMS of F − gripper's force [N]", "contact_error_rms_n", "{:.3f}"),
+            *([(f"  the same at {args.at_lag_ms:g} ms lag [N]", "contact_error_at_lag_rms_n", "{:.3f}")]
+              if args.at_lag_ms is not None else []),
             ("energy to the finger, most [J]", "energy_max_j", "{:.4f}"),
             ("  at the end [J]", "energy_end_j", "{:.4f}"), ("  motor's force alone, most [J]", "motor_energy_max_j", "{:.4f}")]
     for label, key, fmt in rows:
