@@ -14,7 +14,7 @@ use hapsuit_proto::{
     ImuSettings, Packet, Payload, Pong, SuitKey, Window,
 };
 use hapsuit_runtime::pipeline::boards::imu_board;
-use hapsuit_runtime::pipeline::sim_backend::SimBackend;
+use hapsuit_simsuit::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
 use hapsuit_runtime::receiver::Incoming;
 use hapsuit_sim::robot_world::{SimBaxter, SimBaxterParams};

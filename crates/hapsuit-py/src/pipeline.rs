@@ -15,7 +15,7 @@ use hapsuit_runtime::clock::Clock;
 use hapsuit_runtime::pipeline::body::solve_arm;
 use hapsuit_runtime::pipeline::boards::suit_boards;
 use hapsuit_runtime::pipeline::run::{apply, spawn, Command, Reply, RunError};
-use hapsuit_runtime::pipeline::sim_backend::SimBackend;
+use hapsuit_simsuit::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
 use hapsuit_runtime::recording::{Recorder, RecorderOptions};
 use hapsuit_runtime::stats::Stage;

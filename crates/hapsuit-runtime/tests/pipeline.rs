@@ -13,8 +13,10 @@ use hapsuit_proto::{
     ImuSettings, Payload, SuitKey, Window,
 };
 use hapsuit_proto::control::{Heartbeat, INPUT_CLUTCH};
+use hapsuit_runtime::pipeline::calibrate::Phase;
+use hapsuit_runtime::pipeline::run::{apply, Command, Reply};
 use hapsuit_runtime::pipeline::boards::{haptic_board, imu_board, side_index};
-use hapsuit_runtime::pipeline::sim_backend::SimBackend;
+use hapsuit_simsuit::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Event, HoldReason, Pipeline, PipelineParams};
 use hapsuit_runtime::receiver::Incoming;
 use hapsuit_runtime::stats::RejectKind;
@@ -478,4 +480,34 @@ fn a_board_that_restarts_is_picked_up_again_and_its_filter_starts_over() {
     assert_eq!(p.receiver.boards()[&1].link.state(), hapsuit_proto::LinkState::Connected);
     assert_eq!(p.receiver.boards()[&1].link.sessions(), 2);
     assert_eq!(p.sensors[0].samples, 70, "every sample of the new session filtered");
+}
+
+/// The dashboard's commands (`pipeline::run::apply`) act on the pipeline or say why not (its
+/// messages are the dashboard's).
+#[test]
+fn commands_act_on_the_pipeline_or_say_why_not() {
+    let mut p = pipeline();
+    let on = apply(&mut p, Command::EmergencyStop(true), 0);
+    assert!(on.ok && on.changed);
+    assert!(p.estop());
+    let again = apply(&mut p, Command::EmergencyStop(true), 0);
+    assert!(again.ok && !again.changed, "{again:?}");
+    assert!(apply(&mut p, Command::EmergencyStop(false), 0).ok);
+    assert!(!p.estop());
+    let refused = apply(&mut p, Command::Engage(Side::Left), 0);
+    assert_eq!(refused, Reply { ok: false, changed: false, message: "cannot engage the left arm: no calibration yet".into() });
+    let no_op = apply(&mut p, Command::Disengage(Side::Right), 0);
+    assert_eq!(no_op, Reply { ok: true, changed: false, message: "the right arm is not engaged: nothing to disengage".into() });
+    let err = |r: Reply| if r.ok { panic!("{r:?}") } else { r.message };
+    assert!(err(apply(&mut p, Command::RetryPose, 0)).starts_with("no refused calibration"));
+    assert!(err(apply(&mut p, Command::QuickN, 0)).contains("needs a calibration"));
+    let saved = Calibration { heading_rad: 0.4, mountings: vec![(Segment::Torso, UnitQuaternion::identity())], residuals: vec![] };
+    assert_eq!(apply(&mut p, Command::LoadCalibration(saved.clone()), 0).message, "calibration loaded (1 of 7 sensors)");
+    assert_eq!(p.calibration.result, Some(saved));
+    assert_eq!(p.calibration.phase, Phase::Done);
+    assert!(apply(&mut p, Command::QuickN, 5).ok);
+    assert_eq!(p.calibration.phase, Phase::WarmUp { since_us: 5 });
+    assert_eq!(err(apply(&mut p, Command::QuickN, 6)), "a calibration is under way");
+    assert!(apply(&mut p, Command::CalibrateStart, 10).ok);
+    assert_eq!(p.calibration.phase, Phase::WarmUp { since_us: 10 });
 }

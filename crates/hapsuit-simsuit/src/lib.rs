@@ -2,7 +2,8 @@
 //! through the calibration protocol and a pick-and-place task, played as the suit's boards on the
 //! wire protocol: IMU boards, haptic boards running the coupling loop against the set-points they
 //! receive, each on its own clock and socket, through an impaired network. For tests, [`stepped`]
-//! plays the subject straight into an in-process pipeline on a stepped clock.
+//! plays the subject straight into an in-process pipeline on a stepped clock; [`sim_backend`] is the
+//! simulated Baxter behind the runtime's robot back-end trait (`hapsuit run --robot sim`).
 
 pub mod board_clock;
 pub mod hand_ik;
@@ -12,6 +13,7 @@ pub mod scene;
 pub mod haptic_board;
 pub mod imu_board;
 pub mod run;
+pub mod sim_backend;
 pub mod stepped;
 pub mod truth;
 pub mod world;

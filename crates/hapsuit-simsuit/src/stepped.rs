@@ -21,7 +21,6 @@ use hapsuit_proto::{
 };
 use hapsuit_runtime::pipeline::boards::{haptic_board, imu_board, side_index};
 use hapsuit_runtime::pipeline::run::{apply, Command};
-use hapsuit_runtime::pipeline::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Event, Pipeline, PipelineParams};
 use hapsuit_runtime::recording::{Recorder, RecorderOptions};
 use hapsuit_sim::imu::{exact_signals, EarthField};
@@ -33,6 +32,7 @@ use rand::SeedableRng;
 use rand_xorshift::XorShiftRng;
 
 use super::imu_board::raw_sample;
+use super::sim_backend::SimBackend;
 use super::world::ask;
 
 /// The pipeline clock at the start [µs] (a date in 2025, as a live run's Unix time would be).
@@ -82,8 +82,26 @@ fn encoded(p: &Packet, key: &SuitKey) -> Vec<u8> {
     b[..n].to_vec()
 }
 
+/// What a watcher sees after each tick: the pipeline and the simulated operator's truth.
+pub struct Tick<'a> {
+    /// Ticks run so far (from 1), and the most the run can have.
+    pub tick: u64,
+    pub ticks: u64,
+    /// Simulation time at this tick [s] (the pipeline clock is [`T0_US`] + this).
+    pub t_s: f64,
+    pub pipeline: &'a Pipeline,
+    pub body: &'a SubjectBody,
+    pub operator: &'a Operator,
+    pub field: &'a EarthField,
+}
+
 /// Runs it; `on_tick(tick, ticks)` after each tick (a caller may stop the process there).
 pub fn run_stepped(run: &SteppedRun, on_tick: &mut dyn FnMut(u64, u64)) -> Result<SteppedReport, String> {
+    run_stepped_watched(run, &mut |t: &Tick| on_tick(t.tick, t.ticks))
+}
+
+/// Runs it; `watch` sees the pipeline and the truth after each tick (tests of the estimates).
+pub fn run_stepped_watched(run: &SteppedRun, watch: &mut dyn FnMut(&Tick)) -> Result<SteppedReport, String> {
     let mut rng = XorShiftRng::seed_from_u64(run.seed);
     let body = SubjectBody::random(&mut rng);
     let traits = Traits::random(&mut rng);
@@ -188,7 +206,7 @@ pub fn run_stepped(run: &SteppedRun, on_tick: &mut dyn FnMut(u64, u64)) -> Resul
             report.commanded_ticks[k] += u64::from(p.view.hold.is_none() && p.teleop.engaged(k));
         }
         report.ticks += 1;
-        on_tick(report.ticks, ticks as u64);
+        watch(&Tick { tick: report.ticks, ticks: ticks as u64, t_s, pipeline: &p, body: &body, operator: &operator, field: &field });
     }
     report.calibration.clone_from(&p.calibration.result);
     report.recording = p.finish_recording().map_err(err)?;

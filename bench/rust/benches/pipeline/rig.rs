@@ -16,7 +16,7 @@ use hapsuit_core::arm::{ArmModel, Side};
 use hapsuit_proto::SuitKey;
 use hapsuit_runtime::clock::Clock;
 use hapsuit_runtime::pipeline::run::run_loop;
-use hapsuit_runtime::pipeline::sim_backend::SimBackend;
+use hapsuit_simsuit::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Event, HoldReason, Pipeline, PipelineParams};
 use hapsuit_runtime::udp::UdpEndpoint;
 use hapsuit_sim::imu::mpu9250::ErrorModel;

@@ -1,7 +1,6 @@
 //! The live pipeline (issue 5): which board is which ([`boards`]), each sensor's online filter
 //! ([`sensor`]), the online body solver ([`body`]), the live calibration ([`calibrate`]), its magnetometer progress ([`magcal`]) and what it asks of the operator ([`prompt`]), the
-//! per-arm engagement / hold / e-stop state machine ([`engagement`]), the per-tick teleoperation step ([`teleop`]), the simulated Baxter behind the back-end trait
-//! ([`sim_backend`]), the pipeline that joins them ([`live`]), what it records ([`record`]) and its threaded loop on a UDP
+//! per-arm engagement / hold / e-stop state machine ([`engagement`]), the per-tick teleoperation step ([`teleop`]), the pipeline that joins them ([`live`]), what it records ([`record`]) and its threaded loop on a UDP
 //! endpoint ([`run`]).
 
 pub mod body;
@@ -14,7 +13,6 @@ pub mod magcal;
 pub mod prompt;
 pub mod record;
 pub mod sensor;
-pub mod sim_backend;
 pub mod teleop;
 
 pub use engagement::{Engagement, Event, HoldReason, Outcome};

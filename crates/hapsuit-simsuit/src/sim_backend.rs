@@ -1,9 +1,10 @@
 //! The simulated Baxter ([`SimBaxter`]) behind the runtime's [`RobotBackend`]: what `hapsuit run
 //! --robot sim` commands. The pipeline steps it with its own clock ([`SimBackend::advance`]).
+//! Here, not in hapsuit-runtime, so that the live system depends on no simulation.
 
 use hapsuit_sim::robot_world::SimBaxter;
 
-use crate::backend::{check_joint_command, ArmState, BackendError, RobotBackend, RobotState, Side};
+use hapsuit_runtime::backend::{check_joint_command, ArmState, BackendError, RobotBackend, RobotState, Side};
 
 pub struct SimBackend {
     pub sim: SimBaxter,
@@ -19,7 +20,6 @@ impl SimBackend {
     fn index(&self, side: Side) -> Result<usize, BackendError> {
         self.sim.side_index(side.name()).ok_or(BackendError::NoSuchArm(side))
     }
-
 }
 
 impl RobotBackend for SimBackend {
