@@ -198,6 +198,6 @@ def test_the_recording_lists_what_a_replay_needs(stepped):
     assert info.topics["/hapsuit/events"] == ("std_msgs/String", 3)
     assert info.topics["/hapsuit/prompts"][0] == "std_msgs/String"
     params = json.loads(next(read_messages(stepped, topics=["/hapsuit/params"], decode=True)).decoded.data)
-    assert params["format"] == "hapsuit-run/1" and params["method"] == "hapsuit"
+    assert params["format"] == "hapsuit-run/2" and params["method"] == "hapsuit"
     assert KEY.hex() not in json.dumps(params)
     assert params["key_id"] == hashlib.blake2s(b"hapsuit key id", key=KEY, digest_size=16).hexdigest()[:16]

@@ -65,8 +65,8 @@ pub fn replay(path: &Path, key: SuitKey, options: &ReplayOptions, progress: &mut
     }
     let mut params = run.params.clone();
     let recorded_method = params.method;
-    let params_warning = (format!("{params:?}") != run.debug).then(|| {
-        format!("the parameters rebuilt from the recording differ from those recorded; recorded: {}; rebuilt: {params:?}", run.debug)
+    let params_warning = (!run.defaulted.is_empty()).then(|| {
+        format!("the recording is older than some settings, taken as their defaults (the replay may differ for that reason): {}", run.defaulted.join(", "))
     });
     params.method = options.method.unwrap_or(recorded_method);
     let method = params.method;
