@@ -1,8 +1,12 @@
 //! `session.toml` of a `hapsuit-session/1` folder (SPEC.md): the subject, which sensor is on which
-//! segment, the calibration protocol's phases and the device settings. Unknown tables and keys are
-//! ignored, as SPEC.md asks.
+//! segment, the calibration protocol's phases and the device settings. Read and written through
+//! serde ([`SessionFile`], the toml crate: names and strings escaped as TOML needs). Unknown tables
+//! and keys are ignored, as SPEC.md asks (so no `deny_unknown_fields` here).
 
-use toml::{Table, Value};
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
 
 use super::device::DeviceSettings;
 use super::error::SessionError;
@@ -58,125 +62,125 @@ pub struct SessionMeta {
     pub phases: Vec<Phase>,
 }
 
-/// The 1-based line where `needle` first appears (after `after`, if given), for error messages:
-/// the parsed table keeps no positions.
-fn line_of(text: &str, needle: &str) -> Option<usize> {
-    text.lines().position(|l| l.trim_start().starts_with(needle)).map(|i| i + 1)
+/// `session.toml` as written and read; each value read keeps where it stood, for the errors
+/// found after parsing (an unknown segment, a phase that ends before it starts).
+#[derive(Debug, Serialize, Deserialize)]
+pub struct SessionFile {
+    pub format: Spanned<String>,
+    pub subject: SubjectFile,
+    /// Sensor name in `imu.csv` → segment name.
+    pub sensors: BTreeMap<String, Spanned<String>>,
+    /// Sensor name → its device settings (each absent one: the paper's).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub device: BTreeMap<String, DeviceFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phase: Vec<PhaseFile>,
 }
 
-fn err(text: &str, key: &str, msg: impl Into<String>) -> SessionError {
-    let leaf = key.rsplit('.').next().unwrap_or(key);
-    SessionError::new(FILE, line_of(text, leaf), Some(key), msg)
+#[derive(Debug, Serialize, Deserialize)]
+pub struct SubjectFile {
+    pub upperarm_length_m: Spanned<f64>,
+    pub forearm_length_m: Spanned<f64>,
+    pub hand_length_m: Spanned<f64>,
+    pub shoulder_width_m: Spanned<f64>,
 }
 
-fn table<'a>(text: &str, t: &'a Table, key: &str) -> Result<&'a Table, SessionError> {
-    match t.get(key) {
-        Some(Value::Table(v)) => Ok(v),
-        Some(_) => Err(err(text, key, "expected a table")),
-        None => Err(SessionError::new(FILE, None, Some(key), format!("missing table [{key}]"))),
-    }
+#[derive(Debug, Serialize, Deserialize)]
+pub struct DeviceFile {
+    pub gyro_range_rad_s: Option<Spanned<f64>>,
+    pub accel_range_m_s2: Option<Spanned<f64>>,
+    #[serde(rename = "mag_lsb_uT")]
+    pub mag_lsb_ut: Option<Spanned<f64>>,
 }
 
-fn number(text: &str, t: &Table, table_name: &str, key: &str) -> Result<f64, SessionError> {
-    let full = format!("{table_name}.{key}");
-    match t.get(key) {
-        Some(Value::Float(v)) => Ok(*v),
-        Some(Value::Integer(v)) => Ok(*v as f64),
-        Some(_) => Err(err(text, &full, "expected a number")),
-        None => Err(SessionError::new(FILE, None, Some(&full), "missing")),
-    }
+#[derive(Debug, Serialize, Deserialize)]
+pub struct PhaseFile {
+    pub name: Spanned<String>,
+    pub start_us: i64,
+    pub end_us: Spanned<i64>,
 }
 
-fn positive(text: &str, t: &Table, table_name: &str, key: &str) -> Result<f64, SessionError> {
-    let v = number(text, t, table_name, key)?;
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
+/// A value to write (no place in a file yet).
+fn unplaced<T>(value: T) -> Spanned<T> {
+    Spanned::new(0..0, value)
+}
+
+/// The error at `span` of `text`, its 1-based line.
+fn err_at(text: &str, span: std::ops::Range<usize>, key: &str, msg: impl Into<String>) -> SessionError {
+    let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+    SessionError::new(FILE, Some(line), Some(key), msg)
+}
+
+/// A length or a range: finite and positive.
+fn positive(text: &str, v: &Spanned<f64>, key: &str) -> Result<f64, SessionError> {
+    let x = *v.get_ref();
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
     } else {
-        Err(err(text, &format!("{table_name}.{key}"), format!("expected a positive number, found {v}")))
-    }
-}
-
-fn integer(text: &str, t: &Table, ctx: &str, key: &str) -> Result<i64, SessionError> {
-    match t.get(key) {
-        Some(Value::Integer(v)) => Ok(*v),
-        Some(_) => Err(err(text, &format!("{ctx}.{key}"), "expected an integer [µs]")),
-        None => Err(SessionError::new(FILE, None, Some(&format!("{ctx}.{key}")), "missing")),
+        Err(err_at(text, v.span(), key, format!("expected a positive number, found {x}")))
     }
 }
 
 impl SessionMeta {
     /// Parses `session.toml`.
     pub fn parse(text: &str) -> Result<SessionMeta, SessionError> {
-        let root: Table = text.parse().map_err(|e: toml::de::Error| {
-            let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            SessionError::new(FILE, line, None, e.message().to_string())
+        let line_of = |e: &toml::de::Error| e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        let de = toml::Deserializer::parse(text).map_err(|e| SessionError::new(FILE, line_of(&e), None, e.message()))?;
+        let file: SessionFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            // A value's place (`Spanned`) is a struct of serde's: not a field of the file.
+            let field = e.path().to_string().replace(".$__serde_spanned_private_value", "");
+            SessionError::new(FILE, line_of(e.inner()), (field != ".").then_some(field.as_str()), e.inner().message())
         })?;
-        match root.get("format") {
-            Some(Value::String(f)) if f == FORMAT => {}
-            Some(v) => return Err(err(text, "format", format!("expected \"{FORMAT}\", found {v}"))),
-            None => return Err(SessionError::new(FILE, None, Some("format"), format!("missing (expected \"{FORMAT}\")"))),
+        if file.format.get_ref() != FORMAT {
+            return Err(err_at(text, file.format.span(), "format", format!("expected \"{FORMAT}\", found {:?}", file.format.get_ref())));
         }
-        let s = table(text, &root, "subject")?;
+        let s = &file.subject;
         let subject = Subject {
-            upperarm_length_m: positive(text, s, "subject", "upperarm_length_m")?,
-            forearm_length_m: positive(text, s, "subject", "forearm_length_m")?,
-            hand_length_m: positive(text, s, "subject", "hand_length_m")?,
-            shoulder_width_m: positive(text, s, "subject", "shoulder_width_m")?,
-        };
-        let devices = match root.get("device") {
-            Some(Value::Table(t)) => Some(t),
-            Some(_) => return Err(err(text, "device", "expected a table of tables")),
-            None => None,
+            upperarm_length_m: positive(text, &s.upperarm_length_m, "subject.upperarm_length_m")?,
+            forearm_length_m: positive(text, &s.forearm_length_m, "subject.forearm_length_m")?,
+            hand_length_m: positive(text, &s.hand_length_m, "subject.hand_length_m")?,
+            shoulder_width_m: positive(text, &s.shoulder_width_m, "subject.shoulder_width_m")?,
         };
         let mut sensors: Vec<SensorInfo> = Vec::new();
-        for (name, v) in table(text, &root, "sensors")? {
+        for (name, seg_name) in &file.sensors {
             let key = format!("sensors.{name}");
-            let Value::String(seg_name) = v else { return Err(err(text, &key, "expected a segment name")) };
-            let segment = Segment::from_name(seg_name).ok_or_else(|| {
-                err(text, &key, format!("unknown segment \"{seg_name}\" (expected torso, left_upperarm, left_forearm, left_hand or the same with right_)"))
+            let segment = Segment::from_name(seg_name.get_ref()).ok_or_else(|| {
+                let msg = format!("unknown segment \"{}\" (expected torso, left_upperarm, left_forearm, left_hand or the same with right_)", seg_name.get_ref());
+                err_at(text, seg_name.span(), &key, msg)
             })?;
             if let Some(other) = sensors.iter().find(|o| o.segment == segment) {
-                return Err(err(text, &key, format!("segment {segment} already carries sensor {}", other.name)));
+                return Err(err_at(text, seg_name.span(), &key, format!("segment {segment} already carries sensor {}", other.name)));
             }
             let mut device = DeviceSettings::paper();
-            if let Some(Value::Table(d)) = devices.and_then(|t| t.get(name)) {
-                let ctx = format!("device.{name}");
-                if d.contains_key("gyro_range_rad_s") {
-                    device.gyro_range_rad_s = positive(text, d, &ctx, "gyro_range_rad_s")?;
+            if let Some(d) = file.device.get(name) {
+                let ctx = |k: &str| format!("device.{name}.{k}");
+                if let Some(v) = &d.gyro_range_rad_s {
+                    device.gyro_range_rad_s = positive(text, v, &ctx("gyro_range_rad_s"))?;
                 }
-                if d.contains_key("accel_range_m_s2") {
-                    device.accel_range_m_s2 = positive(text, d, &ctx, "accel_range_m_s2")?;
+                if let Some(v) = &d.accel_range_m_s2 {
+                    device.accel_range_m_s2 = positive(text, v, &ctx("accel_range_m_s2"))?;
                 }
-                if d.contains_key("mag_lsb_uT") {
-                    device.mag_lsb_ut = positive(text, d, &ctx, "mag_lsb_uT")?;
+                if let Some(v) = &d.mag_lsb_ut {
+                    device.mag_lsb_ut = positive(text, v, &ctx("mag_lsb_uT"))?;
                 }
             }
             sensors.push(SensorInfo { name: name.clone(), segment, device });
         }
         if sensors.is_empty() {
-            return Err(SessionError::new(FILE, line_of(text, "[sensors]"), Some("sensors"), "no sensor listed"));
+            let line = text.lines().position(|l| l.trim_start().starts_with("[sensors]")).map(|i| i + 1);
+            return Err(SessionError::new(FILE, line, Some("sensors"), "no sensor listed"));
         }
         let mut phases = Vec::new();
-        match root.get("phase") {
-            Some(Value::Array(items)) => {
-                for (i, item) in items.iter().enumerate() {
-                    let ctx = format!("phase[{i}]");
-                    let Value::Table(p) = item else { return Err(err(text, "[[phase]]", "expected [[phase]] tables")) };
-                    let name = match p.get("name") {
-                        Some(Value::String(n)) if PHASE_NAMES.contains(&n.as_str()) => n.clone(),
-                        Some(v) => return Err(err(text, &format!("{ctx}.name"), format!("expected one of {PHASE_NAMES:?}, found {v}"))),
-                        None => return Err(SessionError::new(FILE, None, Some(&format!("{ctx}.name")), "missing")),
-                    };
-                    let start_us = integer(text, p, &ctx, "start_us")?;
-                    let end_us = integer(text, p, &ctx, "end_us")?;
-                    if end_us <= start_us {
-                        return Err(err(text, &format!("{ctx}.end_us"), format!("phase {name} ends ({end_us}) before it starts ({start_us})")));
-                    }
-                    phases.push(Phase { name, start_us, end_us });
-                }
+        for (i, p) in file.phase.iter().enumerate() {
+            let name = p.name.get_ref();
+            if !PHASE_NAMES.contains(&name.as_str()) {
+                return Err(err_at(text, p.name.span(), &format!("phase[{i}].name"), format!("expected one of {PHASE_NAMES:?}, found {name:?}")));
             }
-            Some(_) => return Err(err(text, "phase", "expected [[phase]] tables")),
-            None => {}
+            let (start_us, end_us) = (p.start_us, *p.end_us.get_ref());
+            if end_us <= start_us {
+                return Err(err_at(text, p.end_us.span(), &format!("phase[{i}].end_us"), format!("phase {name} ends ({end_us}) before it starts ({start_us})")));
+            }
+            phases.push(Phase { name: name.clone(), start_us, end_us });
         }
         Ok(SessionMeta { subject, sensors, phases })
     }
@@ -194,24 +198,31 @@ impl SessionMeta {
     /// Writes `session.toml`.
     pub fn to_toml(&self) -> String {
         let s = &self.subject;
-        let mut out = format!(
-            "format = \"{FORMAT}\"\n\n[subject]\nupperarm_length_m = {}\nforearm_length_m = {}\nhand_length_m = {}\nshoulder_width_m = {}\n\n[sensors]\n",
-            s.upperarm_length_m, s.forearm_length_m, s.hand_length_m, s.shoulder_width_m
-        );
-        for sensor in &self.sensors {
-            out += &format!("{} = \"{}\"\n", sensor.name, sensor.segment);
-        }
-        for sensor in &self.sensors {
-            let d = &sensor.device;
-            out += &format!(
-                "\n[device.{}]\ngyro_range_rad_s = {}\naccel_range_m_s2 = {}\nmag_lsb_uT = {}\n",
-                sensor.name, d.gyro_range_rad_s, d.accel_range_m_s2, d.mag_lsb_ut
-            );
-        }
-        for p in &self.phases {
-            out += &format!("\n[[phase]]\nname = \"{}\"\nstart_us = {}\nend_us = {}\n", p.name, p.start_us, p.end_us);
-        }
-        out
+        let file = SessionFile {
+            format: unplaced(FORMAT.to_string()),
+            subject: SubjectFile {
+                upperarm_length_m: unplaced(s.upperarm_length_m),
+                forearm_length_m: unplaced(s.forearm_length_m),
+                hand_length_m: unplaced(s.hand_length_m),
+                shoulder_width_m: unplaced(s.shoulder_width_m),
+            },
+            sensors: self.sensors.iter().map(|x| (x.name.clone(), unplaced(x.segment.to_string()))).collect(),
+            device: self
+                .sensors
+                .iter()
+                .map(|x| {
+                    let d = &x.device;
+                    let device = DeviceFile {
+                        gyro_range_rad_s: Some(unplaced(d.gyro_range_rad_s)),
+                        accel_range_m_s2: Some(unplaced(d.accel_range_m_s2)),
+                        mag_lsb_ut: Some(unplaced(d.mag_lsb_ut)),
+                    };
+                    (x.name.clone(), device)
+                })
+                .collect(),
+            phase: self.phases.iter().map(|p| PhaseFile { name: unplaced(p.name.clone()), start_us: p.start_us, end_us: unplaced(p.end_us) }).collect(),
+        };
+        toml::to_string(&file).expect("a session's metadata serialises")
     }
 }
 
@@ -257,6 +268,17 @@ end_us = 2000000
         assert_eq!(SessionMeta::parse(&m.to_toml()).unwrap(), m);
     }
 
+    /// Names that TOML must quote or escape are written so that they read back.
+    #[test]
+    fn names_needing_quotes_round_trip() {
+        let mut m = SessionMeta::parse(EXAMPLE).unwrap();
+        m.sensors[0].name = "left \"A\" = 1\n[x]".into();
+        m.sensors[1].name = "ünïcode.dotted".into();
+        m.sensors.sort_by(|a, b| a.name.cmp(&b.name));
+        let text = m.to_toml();
+        assert_eq!(SessionMeta::parse(&text).unwrap(), m, "{text}");
+    }
+
     #[test]
     fn errors_name_the_line_and_field() {
         let bad = EXAMPLE.replace("forearm_length_m = 0.26", "forearm_length_m = \"long\"");
@@ -265,6 +287,8 @@ end_us = 2000000
         let bad = EXAMPLE.replace("\"left_upperarm\"", "\"left_foot\"");
         let e = SessionMeta::parse(&bad).unwrap_err();
         assert!(e.to_string().starts_with("session.toml line 11, field sensors.lua: unknown segment \"left_foot\""), "{e}");
+        let e = SessionMeta::parse(&EXAMPLE.replace("hand_length_m = 0.18\n", "")).unwrap_err();
+        assert_eq!((e.field.as_deref(), e.message.as_str()), (Some("subject"), "missing field `hand_length_m`"), "{e}");
         let e = SessionMeta::parse("format = \"hapsuit-session/1\"\n[subject\n").unwrap_err();
         assert_eq!(e.line, Some(2), "{e}");
         let e = SessionMeta::parse(&EXAMPLE.replace("end_us = 2000000", "end_us = -5")).unwrap_err();
