@@ -2,13 +2,14 @@
 //! and the arm model's forward kinematics and joint angles. Sessions go in and out as text (the
 //! caller owns the files and writes them atomically); calibrations as plain dicts.
 
-use hapsuit_core::arm::calibration::{Calibration, SensorResidual};
+use hapsuit_core::arm::calibration::Calibration;
 use hapsuit_core::arm::evaluation::compare;
 use hapsuit_core::arm::functional::{ArmVectors, GeometryMethod, GirdleModel};
 use hapsuit_core::arm::girdle::GirdleRhythm;
 use hapsuit_core::arm::process::{process_session, CalibrationSource, ProcessParams};
-use hapsuit_core::arm::{joint_angles, Segment, Side};
+use hapsuit_core::arm::{joint_angles, Side};
 use hapsuit_core::frames::{quat_from_wxyz, quat_to_wxyz};
+use hapsuit_core::session::{CalibrationFile, CALIBRATION_FORMAT};
 use hapsuit_core::orientation::{Method, Params};
 use hapsuit_core::session::{parse_arms_csv, parse_imu_csv, write_arms_csv, SessionMeta};
 use hapsuit_sim::imu::ErrorModel;
@@ -19,9 +20,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
 
+use crate::convert::{from_py, to_py};
 use crate::errors::value_error;
-
-pub const CALIBRATION_FORMAT: &str = "hapsuit-calibration/1";
 
 fn side_of(name: &str) -> PyResult<Side> {
     Side::from_name(name).ok_or_else(|| PyValueError::new_err(format!("side must be 'left' or 'right', got '{name}'")))
@@ -50,52 +50,19 @@ fn simulate_session<'py>(py: Python<'py>, scenario: &str, seed: u64, task_s: f64
     Ok(d)
 }
 
-fn residual_dict<'py>(py: Python<'py>, r: &SensorResidual) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("pose_deg", r.pose_deg.to_vec())?;
-    d.set_item("leave_one_out_deg", r.leave_one_out_deg.to_vec())?;
-    d.set_item("rms_deg", r.rms_deg())?;
-    Ok(d)
-}
-
-/// A calibration as a dict: format, heading_rad, mountings {segment: [w, x, y, z]} and residuals.
+/// A calibration as a dict: spec/session.md's `calibration.json` (hapsuit-core's `CalibrationFile`):
+/// format, heading_rad, mountings {segment: [w, x, y, z]} and residuals.
 pub(crate) fn calibration_dict<'py>(py: Python<'py>, c: &Calibration) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("format", CALIBRATION_FORMAT)?;
-    d.set_item("heading_rad", c.heading_rad)?;
-    let m = PyDict::new(py);
-    for (s, q) in &c.mountings {
-        m.set_item(s.name(), quat_to_wxyz(q).to_vec())?;
-    }
-    d.set_item("mountings", m)?;
-    let r = PyDict::new(py);
-    for res in &c.residuals {
-        r.set_item(res.segment.name(), residual_dict(py, res)?)?;
-    }
-    d.set_item("residuals", r)?;
-    Ok(d)
+    Ok(to_py(py, &CalibrationFile::new(c))?.cast_into::<PyDict>()?)
 }
 
+/// A saved calibration from its dict (keys it does not know, such as `sensors` and `method`,
+/// ignored); its residuals are not kept (spec/session.md: a saved calibration has none).
 pub(crate) fn calibration_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Calibration> {
-    let bad = |what: &str| PyValueError::new_err(format!("calibration: {what}"));
-    let format: String = d.get_item("format")?.ok_or_else(|| bad("missing 'format'"))?.extract()?;
-    if format != CALIBRATION_FORMAT {
-        return Err(bad(&format!("format is '{format}', expected '{CALIBRATION_FORMAT}'")));
-    }
-    let heading_rad: f64 = d.get_item("heading_rad")?.ok_or_else(|| bad("missing 'heading_rad'"))?.extract()?;
-    let m = d.get_item("mountings")?.ok_or_else(|| bad("missing 'mountings'"))?;
-    let m = m.cast::<PyDict>().map_err(|_| bad("'mountings' must be a table of segment = [w, x, y, z]"))?;
-    let mut mountings = Vec::new();
-    for (k, v) in m.iter() {
-        let name: String = k.extract()?;
-        let segment = Segment::from_name(&name).ok_or_else(|| bad(&format!("unknown segment '{name}'")))?;
-        let q: [f64; 4] = v.extract().map_err(|_| bad(&format!("mountings.{name}: expected [w, x, y, z]")))?;
-        if !q.iter().all(|x| x.is_finite()) || q.iter().map(|x| x * x).sum::<f64>() < 1e-12 {
-            return Err(bad(&format!("mountings.{name}: not a rotation quaternion")));
-        }
-        mountings.push((segment, quat_from_wxyz(q)));
-    }
-    Ok(Calibration { heading_rad, mountings, residuals: Vec::new() })
+    let file: CalibrationFile = from_py(d.as_any(), "calibration")?;
+    let mut c = file.to_calibration().map_err(|e| PyValueError::new_err(format!("calibration: {e}")))?;
+    c.residuals.clear();
+    Ok(c)
 }
 
 /// The method's offline settings with `params` over them.

@@ -3,6 +3,7 @@
 //! the caller's (it writes to a temporary file and renames, so nothing is half-written).
 
 pub mod arms_csv;
+pub mod calibration_file;
 pub mod csv_table;
 pub mod device;
 pub mod error;
@@ -11,6 +12,7 @@ pub mod meta;
 pub mod number;
 
 pub use arms_csv::{parse_arms_csv, write_arms_csv, ArmRow};
+pub use calibration_file::{CalibrationFile, CALIBRATION_FORMAT};
 pub use device::DeviceSettings;
 pub use error::SessionError;
 pub use imu_csv::{parse_imu_csv, write_imu_csv, ImuSeries};

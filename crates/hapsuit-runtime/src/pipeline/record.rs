@@ -13,6 +13,7 @@
 use std::net::SocketAddr;
 
 use hapsuit_core::arm::{Calibration, Side};
+use hapsuit_core::session::CalibrationFile;
 use hapsuit_core::frames::quat_to_wxyz;
 use hapsuit_proto::{ImuSample, ImuSettings};
 use nalgebra::UnitQuaternion;
@@ -139,38 +140,15 @@ pub fn prompt(rec: &mut Recorder, t_us: i64, step: &str, attempt: u8, sides: u8,
     rec.text(PROMPT_TOPIC, t_us, &e.to_string())
 }
 
-/// A calibration as spec/session.md's `calibration.json` (format, heading, mountings, residuals).
+/// A calibration as spec/session.md's `calibration.json` (hapsuit-core's `CalibrationFile`: every
+/// number as held, read back exactly by `crate::replay::inputs`).
 pub fn calibration_json(c: &Calibration) -> serde_json::Value {
-    let mountings: serde_json::Map<String, serde_json::Value> =
-        c.mountings.iter().map(|(s, q)| (s.name(), serde_json::json!(quat_to_wxyz(q)))).collect();
-    let residuals: serde_json::Map<String, serde_json::Value> = c
-        .residuals
-        .iter()
-        .map(|r| {
-            let v = serde_json::json!({"pose_deg": r.pose_deg, "leave_one_out_deg": r.leave_one_out_deg, "rms_deg": r.rms_deg()});
-            (r.segment.name(), v)
-        })
-        .collect();
-    serde_json::json!({
-        "format": "hapsuit-calibration/1",
-        "heading_rad": c.heading_rad,
-        "mountings": mountings,
-        "residuals": residuals,
-    })
+    serde_json::to_value(CalibrationFile::new(c)).expect("a calibration serialises")
 }
 
-/// A calibration exactly as held (a loaded one, in `/hapsuit/events`): the heading, each mounting
-/// in order as its stored `[w, x, y, z]` (not sign-canonicalised, not renormalised when read back)
-/// and each residual; read back by `crate::replay::inputs`.
-pub fn exact_calibration_json(c: &Calibration) -> serde_json::Value {
-    let mountings: Vec<_> = c.mountings.iter().map(|(s, q)| serde_json::json!([s.name(), [q.w, q.i, q.j, q.k]])).collect();
-    let residuals: Vec<_> = c
-        .residuals
-        .iter()
-        .map(|r| serde_json::json!({"segment": r.segment.name(), "pose_deg": r.pose_deg, "leave_one_out_deg": r.leave_one_out_deg}))
-        .collect();
-    serde_json::json!({"heading_rad": c.heading_rad, "mountings": mountings, "residuals": residuals})
-}
+/// The name `live.rs` records a loaded calibration with: the same form as [`calibration_json`]
+/// (it was another, "exact" one, before issue 16; `crate::replay::inputs` still reads that).
+pub use calibration_json as exact_calibration_json;
 
 /// One arm's wrist centre relative to its shoulder, torso frame [m].
 pub fn wrist(rec: &mut Recorder, side: Side, t_us: i64, p_wrist_torso_m: [f64; 3]) -> Result<(), RecordingError> {

@@ -8,6 +8,7 @@ use std::net::SocketAddr;
 use std::path::Path;
 
 use hapsuit_core::arm::{Calibration, Segment, SensorResidual, Side};
+use hapsuit_core::session::CalibrationFile;
 use nalgebra::{Quaternion, UnitQuaternion};
 
 use crate::backend::ArmState;
@@ -86,44 +87,60 @@ fn command(text: &str, stamp_us: i64) -> Result<(i64, Command), String> {
         Some("quick_n") => Ok((t_us("quick_n")?, Command::QuickN)),
         Some("load_calibration") => {
             let c = v.get("calibration").ok_or("load_calibration: no field calibration")?;
-            Ok((stamp_us, Command::LoadCalibration(exact_calibration(c).map_err(|e| format!("load_calibration: calibration: {e}"))?)))
+            Ok((stamp_us, Command::LoadCalibration(recorded_calibration(c).map_err(|e| format!("load_calibration: calibration: {e}"))?)))
         }
         other => Err(format!("field event: expected estop, engage, disengage, toggle, clutch, calibration_start, retry_pose, quick_n or load_calibration, found {other:?}")),
     }
 }
 
-/// A calibration as `pipeline::record::exact_calibration_json` wrote it, every number as it was.
-fn exact_calibration(v: &serde_json::Value) -> Result<Calibration, String> {
-    let numbers = |v: &serde_json::Value, what: &str| -> Result<Vec<f64>, String> {
-        v.as_array().and_then(|a| a.iter().map(serde_json::Value::as_f64).collect()).ok_or_else(|| format!("{what}: expected an array of numbers"))
-    };
-    let three = |v: &serde_json::Value, what: &str| -> Result<[f64; 3], String> {
-        numbers(v, what)?.try_into().map_err(|_| format!("{what}: expected 3 numbers"))
-    };
-    let segment = |v: Option<&serde_json::Value>, what: &str| -> Result<Segment, String> {
-        let name = v.and_then(|n| n.as_str()).ok_or_else(|| format!("{what}: expected a segment name"))?;
-        Segment::from_name(name).ok_or_else(|| format!("{what}: unknown segment {name:?}"))
-    };
-    let heading_rad = v.get("heading_rad").and_then(|h| h.as_f64()).ok_or("field heading_rad: expected a number")?;
-    let mut mountings = Vec::new();
-    for (i, m) in v.get("mountings").and_then(|m| m.as_array()).ok_or("field mountings: expected an array")?.iter().enumerate() {
-        let what = format!("mountings[{i}]");
-        let s = segment(m.get(0), &what)?;
-        let q: [f64; 4] = m.get(1).map(|q| numbers(q, &what)).transpose()?.and_then(|q| q.try_into().ok()).ok_or_else(|| format!("{what}: expected [segment, [w, x, y, z]]"))?;
-        // As stored: the quaternion was unit when recorded, and renormalising could change a bit.
-        mountings.push((s, UnitQuaternion::new_unchecked(Quaternion::new(q[0], q[1], q[2], q[3]))));
+/// A loaded calibration as recorded in `/hapsuit/events`: spec/session.md's `calibration.json`
+/// (`CalibrationFile`, with its `format`), or, in recordings made before issue 16, the "exact"
+/// layout without one ([`HeldCalibrationV0`]); every number as it was held.
+fn recorded_calibration(v: &serde_json::Value) -> Result<Calibration, String> {
+    let named = |e: serde_path_to_error::Error<serde_json::Error>| format!("field {}: {}", e.path(), e.inner());
+    if v.get("format").is_some() {
+        let file: CalibrationFile = serde_path_to_error::deserialize(v).map_err(named)?;
+        return file.to_calibration();
     }
-    let mut residuals = Vec::new();
-    for (i, r) in v.get("residuals").and_then(|r| r.as_array()).ok_or("field residuals: expected an array")?.iter().enumerate() {
-        let what = format!("residuals[{i}]");
-        let field = |name: &str| r.get(name).ok_or_else(|| format!("{what}: no field {name}"));
-        residuals.push(SensorResidual {
-            segment: segment(r.get("segment"), &what)?,
-            pose_deg: three(field("pose_deg")?, &format!("{what}.pose_deg"))?,
-            leave_one_out_deg: three(field("leave_one_out_deg")?, &format!("{what}.leave_one_out_deg"))?,
-        });
-    }
-    Ok(Calibration { heading_rad, mountings, residuals })
+    let held: HeldCalibrationV0 = serde_path_to_error::deserialize(v).map_err(named)?;
+    let mountings = held
+        .mountings
+        .iter()
+        .enumerate()
+        .map(|(i, (name, [w, x, y, z]))| {
+            let s = Segment::from_name(name).ok_or_else(|| format!("field mountings[{i}]: unknown segment {name:?}"))?;
+            // As stored: the quaternion was unit when recorded, and renormalising could change a bit.
+            Ok((s, UnitQuaternion::new_unchecked(Quaternion::new(*w, *x, *y, *z))))
+        })
+        .collect::<Result<_, String>>()?;
+    let residuals = held
+        .residuals
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let segment = Segment::from_name(&r.segment).ok_or_else(|| format!("field residuals[{i}].segment: unknown segment {:?}", r.segment))?;
+            Ok(SensorResidual { segment, pose_deg: r.pose_deg, leave_one_out_deg: r.leave_one_out_deg })
+        })
+        .collect::<Result<_, String>>()?;
+    Ok(Calibration { heading_rad: held.heading_rad, mountings, residuals })
+}
+
+/// A loaded calibration in recordings made before issue 16: mountings `[[segment, [w, x, y, z]],
+/// ...]` in order, residuals `[{segment, pose_deg, leave_one_out_deg}, ...]`.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct HeldCalibrationV0 {
+    heading_rad: f64,
+    mountings: Vec<(String, [f64; 4])>,
+    residuals: Vec<HeldResidualV0>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct HeldResidualV0 {
+    segment: String,
+    pose_deg: [f64; 3],
+    leave_one_out_deg: [f64; 3],
 }
 
 impl RecordedInputs {
@@ -227,16 +244,26 @@ mod tests {
 
     #[test]
     fn a_loaded_calibration_reads_back_bit_for_bit_and_a_bad_one_says_where() {
-        // w < 0 and an order that is not alphabetical: both kept as held.
+        // w < 0, kept as held; the segments in their order (read back in it, whatever the JSON
+        // object's).
         let q = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.3) * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 3.0);
         let q = UnitQuaternion::new_unchecked(-q.into_inner());
         assert!(q.w < 0.0);
         let residual = SensorResidual { segment: Segment::Arm(Side::Left, Link::Hand), pose_deg: [0.1, 1.0 / 3.0, 2.5], leave_one_out_deg: [0.7, 0.2, 1e-7] };
         let c = Calibration { heading_rad: 0.1 + 0.2, mountings: vec![(Segment::Torso, q), (Segment::Arm(Side::Left, Link::Hand), UnitQuaternion::identity())], residuals: vec![residual] };
         let event = serde_json::json!({"event": "load_calibration", "calibration": exact_calibration_json(&c)}).to_string();
-        assert_eq!(command(&event, 5), Ok((5, Command::LoadCalibration(c))));
+        assert!(event.contains("\"format\":\"hapsuit-calibration/1\""), "{event}");
+        assert_eq!(command(&event, 5), Ok((5, Command::LoadCalibration(c.clone()))));
+        // As recorded before issue 16 (no format, mountings as a list): the same, exactly.
+        let old = format!(
+            r#"{{"event": "load_calibration", "calibration": {{"heading_rad": {}, "mountings": [["torso", [{}, {}, {}, {}]], ["left_hand", [1, 0, 0, 0]]], "residuals": [{{"segment": "left_hand", "pose_deg": [0.1, {}, 2.5], "leave_one_out_deg": [0.7, 0.2, 1e-7]}}]}}}}"#,
+            0.1 + 0.2, q.w, q.i, q.j, q.k, 1.0 / 3.0
+        );
+        assert_eq!(command(&old, 5), Ok((5, Command::LoadCalibration(c))));
         let e = command(r#"{"event": "load_calibration", "calibration": {"heading_rad": 0, "mountings": [["torso", [1, 0, 0]]], "residuals": []}}"#, 5);
-        assert_eq!(e, Err("load_calibration: calibration: mountings[0]: expected [segment, [w, x, y, z]]".into()));
+        assert_eq!(e, Err("load_calibration: calibration: field mountings[0][1]: invalid length 3, expected an array of length 4".into()));
+        let e = command(r#"{"event": "load_calibration", "calibration": {"format": "hapsuit-calibration/1", "heading_rad": 0, "mountings": {"torso": [1, 0, 0]}}}"#, 5);
+        assert_eq!(e, Err("load_calibration: calibration: field mountings.torso: expected 4 numbers, found 3".into()));
         assert_eq!(command(r#"{"event": "quick_n"}"#, 5), Err("quick_n: field t_us: expected an integer".into()));
         assert_eq!(command(r#"{"event": "quick_n", "t_us": 9}"#, 5), Ok((9, Command::QuickN)));
         assert_eq!(command(r#"{"event": "disengage", "side": "right"}"#, 5), Ok((5, Command::Disengage(Side::Right))));
