@@ -16,7 +16,6 @@
 //! the other two by more than the limit refuses the calibration with a message that names it.
 
 use nalgebra::{UnitQuaternion, Vector3};
-use std::fmt;
 
 use super::average::{mean_of, mean_rotation};
 use super::model::{q_torso_segment_in_pose, Pose};
@@ -76,43 +75,29 @@ pub struct Calibration {
 }
 
 /// Why a calibration was refused.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CalibrationError {
     /// No arm segment: the heading cannot be told from the torso alone.
+    #[error("calibration needs at least one arm segment: the torso alone does not define the heading")]
     NoArmSegment,
     /// A segment is listed twice.
+    #[error("{0}: listed twice in the calibration")]
     Duplicate(Segment),
     /// A sensor's poses disagree.
+    #[error(
+        "{segment}: the {}-pose differs from the {}- and {}-poses by {misfit_deg:.0}° (limit {limit_deg:.0}°): a wrong pose, or the sensor moved on its strap",
+        pose.name(),
+        other_poses(*pose)[0],
+        other_poses(*pose)[1]
+    )]
     PoseMisfit { segment: Segment, pose: Pose, misfit_deg: f64, limit_deg: f64 },
 }
 
-impl fmt::Display for CalibrationError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            CalibrationError::NoArmSegment => write!(
-                f,
-                "calibration needs at least one arm segment: the torso alone does not define the heading"
-            ),
-            CalibrationError::Duplicate(s) => write!(f, "{s}: listed twice in the calibration"),
-            CalibrationError::PoseMisfit { segment, pose, misfit_deg, limit_deg } => {
-                let others: Vec<&str> =
-                    Pose::ALL.iter().filter(|p| *p != pose).map(|p| p.name()).collect();
-                write!(
-                    f,
-                    "{segment}: the {}-pose differs from the {}- and {}-poses by {:.0}° (limit {:.0}°): \
-                     a wrong pose, or the sensor moved on its strap",
-                    pose.name(),
-                    others[0],
-                    others[1],
-                    misfit_deg,
-                    limit_deg
-                )
-            }
-        }
-    }
+/// The two poses other than `pose`, in protocol order.
+fn other_poses(pose: Pose) -> [&'static str; 2] {
+    let mut others = Pose::ALL.iter().filter(|p| **p != pose).map(|p| p.name());
+    [others.next().unwrap_or_default(), others.next().unwrap_or_default()]
 }
-
-impl std::error::Error for CalibrationError {}
 
 fn rz(psi: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), psi)

@@ -14,7 +14,6 @@
 //! T-pose's.
 
 use std::f64::consts::TAU;
-use std::fmt;
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -46,30 +45,20 @@ pub struct PoseFit {
 }
 
 /// A pose that does not fit, naming the sensor's segment.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum PoseMismatch {
     /// `segment` turned `off_deg` away from what `pose` implies (turned `turned_deg` from the
     /// N-pose, where the pose turns it `expected_deg`).
+    #[error(
+        "{segment}: not the {}-pose: {off_deg:.0}° from it (turned {turned_deg:.0}° from the N-pose, the {}-pose turns it {expected_deg:.0}°; limit {limit_deg:.0}°)",
+        pose.name(),
+        pose.name()
+    )]
     Off { segment: Segment, pose: Pose, off_deg: f64, turned_deg: f64, expected_deg: f64, limit_deg: f64 },
     /// A segment of `now` has no N-pose to compare with.
+    #[error("{segment}: no N-pose to compare the pose with")]
     NoReference { segment: Segment },
 }
-
-impl fmt::Display for PoseMismatch {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            PoseMismatch::Off { segment, pose, off_deg, turned_deg, expected_deg, limit_deg } => write!(
-                f,
-                "{segment}: not the {}-pose: {off_deg:.0}° from it (turned {turned_deg:.0}° from the N-pose, the {}-pose turns it {expected_deg:.0}°; limit {limit_deg:.0}°)",
-                pose.name(),
-                pose.name()
-            ),
-            PoseMismatch::NoReference { segment } => write!(f, "{segment}: no N-pose to compare the pose with"),
-        }
-    }
-}
-
-impl std::error::Error for PoseMismatch {}
 
 fn rz(psi: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), psi)
@@ -232,5 +221,23 @@ mod tests {
         assert!(matches!(e, PoseMismatch::Off { segment: Segment::Torso, .. }), "{e}");
         // A segment without an N-pose.
         assert_eq!(check_pose(Pose::T, &n[..1], &t, None, &p), Err(PoseMismatch::NoReference { segment: Segment::ALL[1] }));
+    }
+
+    /// The messages the operator reads (thiserror's, the same text as the hand-written ones
+    /// before; with the calibration's own errors).
+    #[test]
+    fn errors_read_as_the_operator_is_told() {
+        use crate::arm::segment::{Link, Side};
+        use crate::arm::CalibrationError;
+        let forearm = Segment::Arm(Side::Left, Link::Forearm);
+        let off = PoseMismatch::Off { segment: forearm, pose: Pose::T, off_deg: 31.4, turned_deg: 58.6, expected_deg: 90.0, limit_deg: 25.0 };
+        assert_eq!(off.to_string(), "left_forearm: not the T-pose: 31° from it (turned 59° from the N-pose, the T-pose turns it 90°; limit 25°)");
+        assert_eq!(PoseMismatch::NoReference { segment: Segment::Torso }.to_string(), "torso: no N-pose to compare the pose with");
+        let misfit = CalibrationError::PoseMisfit { segment: forearm, pose: Pose::T, misfit_deg: 23.4, limit_deg: 10.0 };
+        assert_eq!(misfit.to_string(), "left_forearm: the T-pose differs from the N- and F-poses by 23° (limit 10°): a wrong pose, or the sensor moved on its strap");
+        let misfit = CalibrationError::PoseMisfit { segment: forearm, pose: Pose::N, misfit_deg: 12.0, limit_deg: 10.0 };
+        assert!(misfit.to_string().starts_with("left_forearm: the N-pose differs from the T- and F-poses by 12°"), "{misfit}");
+        assert_eq!(CalibrationError::Duplicate(Segment::Torso).to_string(), "torso: listed twice in the calibration");
+        assert_eq!(CalibrationError::NoArmSegment.to_string(), "calibration needs at least one arm segment: the torso alone does not define the heading");
     }
 }

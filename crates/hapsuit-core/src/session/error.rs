@@ -1,8 +1,8 @@
 //! The one error type of session reading: which file, which line, which field, what was expected.
 
-use std::fmt;
-
-#[derive(Clone, Debug, PartialEq)]
+/// Shown as `FILE[ line L][, field F]: MESSAGE`.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{file}{}{}: {message}", line.map(|l| format!(" line {l}")).unwrap_or_default(), field.as_ref().map(|c| format!(", field {c}")).unwrap_or_default())]
 pub struct SessionError {
     /// The file's name as the user knows it (`session.toml`, `imu.csv`, ...).
     pub file: String,
@@ -19,17 +19,15 @@ impl SessionError {
     }
 }
 
-impl fmt::Display for SessionError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
-        if let Some(l) = self.line {
-            write!(f, " line {l}")?;
-        }
-        if let Some(c) = &self.field {
-            write!(f, ", field {c}")?;
-        }
-        write!(f, ": {}", self.message)
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn says_file_line_and_field_where_known() {
+        assert_eq!(SessionError::new("imu.csv", Some(3), Some("t_us"), "expected an integer").to_string(), "imu.csv line 3, field t_us: expected an integer");
+        assert_eq!(SessionError::new("imu.csv", Some(3), None, "not UTF-8 text").to_string(), "imu.csv line 3: not UTF-8 text");
+        assert_eq!(SessionError::new("session.toml", None, Some("format"), "missing").to_string(), "session.toml, field format: missing");
+        assert_eq!(SessionError::new("arms.csv", None, None, "empty").to_string(), "arms.csv: empty");
     }
 }
-
-impl std::error::Error for SessionError {}
