@@ -63,34 +63,38 @@ fn empty_arm() -> ArmState {
     ArmState { q_rad: Vec::new(), dq_rad_s: Vec::new(), gripper_opening_m: 0.0, gripper_force_n: 0.0, enabled: true }
 }
 
+/// One `/hapsuit/events` message (spec/recording.md), as `live.rs` writes it.
+#[derive(serde::Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case", deny_unknown_fields)]
+enum RecordedEvent {
+    Estop { on: bool },
+    Engage { side: String },
+    Disengage { side: String },
+    Toggle { side: String },
+    /// Recorded before the commands named their arm.
+    Clutch,
+    CalibrationStart { t_us: i64 },
+    RetryPose,
+    QuickN { t_us: i64 },
+    LoadCalibration { calibration: serde_json::Value },
+}
+
 /// The command of one `/hapsuit/events` message stamped `stamp_us`, and the time it acts at.
 fn command(text: &str, stamp_us: i64) -> Result<(i64, Command), String> {
-    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
-    let t_us = |name: &str| v.get("t_us").and_then(|t| t.as_i64()).ok_or_else(|| format!("{name}: field t_us: expected an integer"));
-    match v.get("event").and_then(|e| e.as_str()) {
-        Some("estop") => {
-            let on = v.get("on").and_then(|b| b.as_bool()).ok_or("estop: field on: expected true or false")?;
-            Ok((stamp_us, Command::EmergencyStop(on)))
+    let side = |name: &str| Side::from_name(name).ok_or_else(|| format!("field side: expected \"left\" or \"right\", found {name:?}"));
+    Ok(match super::params::parse_json::<RecordedEvent>(text)? {
+        RecordedEvent::Estop { on } => (stamp_us, Command::EmergencyStop(on)),
+        RecordedEvent::Engage { side: s } => (stamp_us, Command::Engage(side(&s)?)),
+        RecordedEvent::Disengage { side: s } => (stamp_us, Command::Disengage(side(&s)?)),
+        RecordedEvent::Toggle { side: s } => (stamp_us, Command::Toggle(side(&s)?)),
+        RecordedEvent::Clutch => (stamp_us, Command::LegacyClutch),
+        RecordedEvent::CalibrationStart { t_us } => (t_us, Command::CalibrateStart),
+        RecordedEvent::RetryPose => (stamp_us, Command::RetryPose),
+        RecordedEvent::QuickN { t_us } => (t_us, Command::QuickN),
+        RecordedEvent::LoadCalibration { calibration } => {
+            (stamp_us, Command::LoadCalibration(recorded_calibration(&calibration).map_err(|e| format!("load_calibration: calibration: {e}"))?))
         }
-        Some(name @ ("engage" | "disengage" | "toggle")) => {
-            let side = v.get("side").and_then(|s| s.as_str()).and_then(Side::from_name).ok_or_else(|| format!("{name}: field side: expected \"left\" or \"right\""))?;
-            Ok((stamp_us, match name {
-                "engage" => Command::Engage(side),
-                "disengage" => Command::Disengage(side),
-                _ => Command::Toggle(side),
-            }))
-        }
-        // Recorded before the commands named their arm.
-        Some("clutch") => Ok((stamp_us, Command::LegacyClutch)),
-        Some("calibration_start") => Ok((t_us("calibration_start")?, Command::CalibrateStart)),
-        Some("retry_pose") => Ok((stamp_us, Command::RetryPose)),
-        Some("quick_n") => Ok((t_us("quick_n")?, Command::QuickN)),
-        Some("load_calibration") => {
-            let c = v.get("calibration").ok_or("load_calibration: no field calibration")?;
-            Ok((stamp_us, Command::LoadCalibration(recorded_calibration(c).map_err(|e| format!("load_calibration: calibration: {e}"))?)))
-        }
-        other => Err(format!("field event: expected estop, engage, disengage, toggle, clutch, calibration_start, retry_pose, quick_n or load_calibration, found {other:?}")),
-    }
+    })
 }
 
 /// A loaded calibration as recorded in `/hapsuit/events`: spec/session.md's `calibration.json`
@@ -264,10 +268,18 @@ mod tests {
         assert_eq!(e, Err("load_calibration: calibration: field mountings[0][1]: invalid length 3, expected an array of length 4".into()));
         let e = command(r#"{"event": "load_calibration", "calibration": {"format": "hapsuit-calibration/1", "heading_rad": 0, "mountings": {"torso": [1, 0, 0]}}}"#, 5);
         assert_eq!(e, Err("load_calibration: calibration: field mountings.torso: expected 4 numbers, found 3".into()));
-        assert_eq!(command(r#"{"event": "quick_n"}"#, 5), Err("quick_n: field t_us: expected an integer".into()));
+        assert_eq!(command(r#"{"event": "quick_n"}"#, 5), Err("missing field `t_us`".into()));
         assert_eq!(command(r#"{"event": "quick_n", "t_us": 9}"#, 5), Ok((9, Command::QuickN)));
+        assert_eq!(command(r#"{"event": "calibration_start", "t_us": 7}"#, 5), Ok((7, Command::CalibrateStart)));
+        assert_eq!(command(r#"{"event": "estop", "on": false}"#, 5), Ok((5, Command::EmergencyStop(false))));
+        assert_eq!(command(r#"{"event": "retry_pose"}"#, 5), Ok((5, Command::RetryPose)));
+        assert_eq!(command(r#"{"event": "engage", "side": "left"}"#, 5), Ok((5, Command::Engage(Side::Left))));
         assert_eq!(command(r#"{"event": "disengage", "side": "right"}"#, 5), Ok((5, Command::Disengage(Side::Right))));
-        assert_eq!(command(r#"{"event": "toggle", "side": "up"}"#, 5), Err("toggle: field side: expected \"left\" or \"right\"".into()));
+        assert_eq!(command(r#"{"event": "toggle", "side": "up"}"#, 5), Err("field side: expected \"left\" or \"right\", found \"up\"".into()));
+        let e = command(r#"{"event": "jump"}"#, 5).unwrap_err();
+        assert!(e.contains("unknown variant `jump`"), "{e}");
+        let e = command(r#"{"event": "estop", "on": true, "why": "x"}"#, 5).unwrap_err();
+        assert!(e.contains("unknown field `why`"), "{e}");
         assert_eq!(command(r#"{"event": "clutch"}"#, 5), Ok((5, Command::LegacyClutch)));
     }
 }
