@@ -36,7 +36,7 @@ class CountingRobot(SimRobot):
 
     def __init__(self):
         super().__init__()
-        self.ticks, self.commands = 0, []
+        self.ticks, self.commands, self.holding_forces_n = 0, [], []
         self.add_object("tennis_ball", *OBJECT_XY)
 
     def advance(self, dt_s):
@@ -47,9 +47,10 @@ class CountingRobot(SimRobot):
         self.commands.append((self.ticks, side, "joints"))
         super().command_joints(side, q_rad)
 
-    def command_gripper(self, side, opening_m):
+    def command_gripper_holding(self, side, opening_m, holding_force_n):
         self.commands.append((self.ticks, side, "gripper"))
-        super().command_gripper(side, opening_m)
+        self.holding_forces_n.append(holding_force_n)
+        super().command_gripper_holding(side, opening_m, holding_force_n)
 
 
 @pytest.mark.parametrize("how", ["command", "request"])  # from a thread / from a signal handler
@@ -97,3 +98,14 @@ def test_a_disengaged_arm_holds_without_commands_and_goes_on_when_engaged_again(
     assert np.ptp(np.array(held_q), axis=0).max() < 1e-3  # held still
     # the whole skill ran, the hold's time on top
     assert report.completion_time_s >= free.completion_time_s + 0.9 * (on - off) * 0.01
+
+
+def test_the_grasp_squeezes_with_the_demonstrations_holding_force():
+    """The skill closes the gripper with its holding force (Baxter's holding force setting, the
+    simulated grippers' stall force) and opens it with the gripper's own limit; the simulated
+    gripper then holds the ball at that force, not at its 35 N maximum."""
+    robot = CountingRobot()
+    report = run_skill(small_skill(), robot, OBJECT_XY, TARGET_XY, robot.table_z_m)
+    assert report.grasped, report
+    assert robot.holding_forces_n[0] == float("inf") and 10.0 in robot.holding_forces_n, robot.holding_forces_n
+    assert 5.0 <= report.grip_force_n <= 10.5, report.grip_force_n

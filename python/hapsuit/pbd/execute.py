@@ -12,6 +12,7 @@ nothing is commanded while the arm holds or after an e-stop.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -112,11 +113,13 @@ class ArmDriver:
             return True
         return self.gate.send(command)
 
-    def gripper(self, opening_m: float) -> None:
+    def gripper(self, opening_m: float, holding_force_n: float = math.inf) -> None:
+        """An opening with the force to squeeze with [N] (``math.inf``: the gripper's own
+        limit), as the live pipeline commands it (``RobotBackend.command_gripper_holding``)."""
         self.opening_command_m = float(opening_m)
         while True:
             self._wait_engaged()
-            if self._send(lambda: self.robot.command_gripper(self.side, self.opening_command_m)):
+            if self._send(lambda: self.robot.command_gripper_holding(self.side, self.opening_command_m, holding_force_n)):
                 return
 
     def step(self, p_base_m) -> None:
@@ -216,7 +219,7 @@ def run_skill(skill: Skill, robot: RobotBackend, object_xy_m, target_xy_m, table
                 _, path = skill.primitives[phase].path_m(p_here - o, dt_s=dt_s)
                 report.settle_error_m[phase] = drv.follow(path + o)
             elif phase == "grasp":
-                drv.gripper(skill.close_command_m)
+                drv.gripper(skill.close_command_m, skill.holding_force_n)  # the demonstrations' grip
 
                 def holding() -> bool:
                     a = robot.read_state().arms[side]
