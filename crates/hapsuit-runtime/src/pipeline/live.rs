@@ -380,7 +380,7 @@ impl Pipeline {
     /// Uses `calibration` from now on ([`LiveCalibration::load`]), recorded in full (every
     /// number exactly, so that a replay uses the same).
     pub fn load_calibration(&mut self, calibration: Calibration) {
-        self.record_event(serde_json::json!({"event": "load_calibration", "calibration": record::exact_calibration_json(&calibration)}));
+        self.record_event(serde_json::json!({"event": "load_calibration", "calibration": record::calibration_json(&calibration)}));
         self.calibration.load(calibration);
     }
 

@@ -146,9 +146,6 @@ pub fn calibration_json(c: &Calibration) -> serde_json::Value {
     serde_json::to_value(CalibrationFile::new(c)).expect("a calibration serialises")
 }
 
-/// The name `live.rs` records a loaded calibration with: the same form as [`calibration_json`]
-/// (it was another, "exact" one, before issue 16; `crate::replay::inputs` still reads that).
-pub use calibration_json as exact_calibration_json;
 
 /// One arm's wrist centre relative to its shoulder, torso frame [m].
 pub fn wrist(rec: &mut Recorder, side: Side, t_us: i64, p_wrist_torso_m: [f64; 3]) -> Result<(), RecordingError> {

@@ -242,7 +242,7 @@ impl RecordedInputs {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pipeline::record::exact_calibration_json;
+    use crate::pipeline::record::calibration_json;
     use hapsuit_core::arm::segment::Link;
     use nalgebra::Vector3;
 
@@ -255,7 +255,7 @@ mod tests {
         assert!(q.w < 0.0);
         let residual = SensorResidual { segment: Segment::Arm(Side::Left, Link::Hand), pose_deg: [0.1, 1.0 / 3.0, 2.5], leave_one_out_deg: [0.7, 0.2, 1e-7] };
         let c = Calibration { heading_rad: 0.1 + 0.2, mountings: vec![(Segment::Torso, q), (Segment::Arm(Side::Left, Link::Hand), UnitQuaternion::identity())], residuals: vec![residual] };
-        let event = serde_json::json!({"event": "load_calibration", "calibration": exact_calibration_json(&c)}).to_string();
+        let event = serde_json::json!({"event": "load_calibration", "calibration": calibration_json(&c)}).to_string();
         assert!(event.contains("\"format\":\"hapsuit-calibration/1\""), "{event}");
         assert_eq!(command(&event, 5), Ok((5, Command::LoadCalibration(c.clone()))));
         // As recorded before issue 16 (no format, mountings as a list): the same, exactly.
