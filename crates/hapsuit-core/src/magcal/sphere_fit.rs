@@ -7,8 +7,13 @@
 //! in (c', d), d = R_B² − ‖c'‖²: 2u·c' + d = ‖u‖². Readings far off the fitted sphere (a sensor
 //! near iron for a moment) are dropped and the fit is redone.
 //!
-//! How much of the sphere the readings cover is the eigenvalues of their scatter about m̄, over
-//! R_B² (1/3 each for a whole sphere). A sensor that turned about one axis only (a torso turning
+//! How much of the sphere the readings cover is the eigenvalues of their scatter over R_B² (1/3
+//! each for a whole sphere), each occupied cell of a grid of `coverage_cell` × R_B counted once:
+//! the coverage, not the time spent at each direction. (Weighted by time, a torso that turned
+//! round in the warm-up and faced forward for the rest of a session covered too little of its
+//! circle to be trusted, and the online calibration, started from nothing, left its heading
+//! 10–60° off through the poses on the MuJoCo subjects; the fit itself was right to 0.2 µT.)
+//! A sensor that turned about one axis only (a torso turning
 //! round, which never tips over) leaves one eigenvalue near 0: its readings lie on a circle, whose
 //! centre fixes the offset across that axis u but not along it. A weak prior (weight `ridge` of
 //! the data's) then holds the offset's component along u to 0. That error does not turn the
@@ -17,6 +22,8 @@
 //! direction. So the fit is trusted when the readings span two dimensions (the middle eigenvalue
 //! ≥ `min_spread`) and, where they span three, when the radius is a geomagnetic field's;
 //! otherwise the caller keeps the method's online calibration.
+
+use std::collections::HashMap;
 
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
@@ -37,10 +44,13 @@ pub struct SphereFitParams {
     /// 22–67 µT, as the online calibrations use.
     pub field_min_ut: f64,
     pub field_max_ut: f64,
+    /// The grid's cell for the coverage, relative to R_B. Default 0.05 (2–3 µT, ten times the
+    /// readings' noise: a sensor held still occupies a few cells).
+    pub coverage_cell: f64,
 }
 
 impl SphereFitParams {
-    pub const DEFAULT: Self = Self { outlier_rms: 3.0, min_spread: 0.02, ridge: 1e-3, field_min_ut: 22.0, field_max_ut: 67.0 };
+    pub const DEFAULT: Self = Self { outlier_rms: 3.0, min_spread: 0.02, ridge: 1e-3, field_min_ut: 22.0, field_max_ut: 67.0, coverage_cell: 0.05 };
 }
 
 impl Default for SphereFitParams {
@@ -70,7 +80,7 @@ pub struct SphereFit {
 
 /// One least-squares solve over the readings `keep` selects, with the prior of `ridge` holding
 /// c to 0; `None` when they are too few or do not define a sphere.
-fn solve(mag_ut: &[Vector3<f64>], keep: &[bool], ridge: f64) -> Option<(Vector3<f64>, f64, Vector3<f64>)> {
+fn solve(mag_ut: &[Vector3<f64>], keep: &[bool], ridge: f64) -> Option<(Vector3<f64>, f64)> {
     let n = keep.iter().filter(|k| **k).count();
     if n < 10 {
         return None;
@@ -92,14 +102,29 @@ fn solve(mag_ut: &[Vector3<f64>], keep: &[bool], ridge: f64) -> Option<(Vector3<
     let x = a.cholesky()?.solve(&b);
     let c = Vector3::new(x[0], x[1], x[2]);
     let r2 = x[3] + c.norm_squared();
-    (r2 > 0.0).then(|| (c + mean, r2.sqrt(), mean))
+    (r2 > 0.0).then(|| (c + mean, r2.sqrt()))
+}
+
+/// The scatter of the readings `keep` selects, one point per occupied cell of the grid of `cell`
+/// [µT] (the mean of the cell's readings), about the points' mean.
+fn coverage(mag_ut: &[Vector3<f64>], keep: &[bool], cell: f64) -> Matrix3<f64> {
+    let mut cells: HashMap<[i64; 3], (Vector3<f64>, usize)> = HashMap::new();
+    for (m, _) in mag_ut.iter().zip(keep).filter(|(_, k)| **k) {
+        let key = [0, 1, 2].map(|i| (m[i] / cell).floor() as i64);
+        let e = cells.entry(key).or_insert((Vector3::zeros(), 0));
+        e.0 += m;
+        e.1 += 1;
+    }
+    let points: Vec<Vector3<f64>> = cells.values().map(|(s, n)| s / *n as f64).collect();
+    let mean = points.iter().sum::<Vector3<f64>>() / points.len().max(1) as f64;
+    points.iter().fold(Matrix3::zeros(), |s, p| s + (p - mean) * (p - mean).transpose()) / points.len().max(1) as f64
 }
 
 /// The sphere through `mag_ut` [µT] (module docs); `None` with fewer than 10 readings or
 /// readings that do not define a sphere.
 pub fn fit_sphere(mag_ut: &[Vector3<f64>], params: &SphereFitParams) -> Option<SphereFit> {
     let mut keep = vec![true; mag_ut.len()];
-    let (mut c, mut r, mut mean) = solve(mag_ut, &keep, params.ridge)?;
+    let (mut c, mut r) = solve(mag_ut, &keep, params.ridge)?;
     let residual = |c: &Vector3<f64>, r: f64, m: &Vector3<f64>| (m - c).norm() - r;
     let rms = |c: &Vector3<f64>, r: f64, keep: &[bool]| {
         let (s, n) = mag_ut.iter().zip(keep).filter(|(_, k)| **k).fold((0.0, 0usize), |(s, n), (m, _)| (s + residual(c, r, m).powi(2), n + 1));
@@ -110,12 +135,10 @@ pub fn fit_sphere(mag_ut: &[Vector3<f64>], params: &SphereFitParams) -> Option<S
         for (k, m) in keep.iter_mut().zip(mag_ut) {
             *k = residual(&c, r, m).abs() <= limit;
         }
-        (c, r, mean) = solve(mag_ut, &keep, params.ridge)?;
+        (c, r) = solve(mag_ut, &keep, params.ridge)?;
     }
     let used = keep.iter().filter(|k| **k).count();
-    let scatter = mag_ut.iter().zip(&keep).filter(|(_, k)| **k).fold(Matrix3::zeros(), |s, (m, _)| s + (m - mean) * (m - mean).transpose())
-        / used as f64;
-    let mut e = scatter.symmetric_eigenvalues() / (r * r);
+    let mut e = coverage(mag_ut, &keep, params.coverage_cell * r).symmetric_eigenvalues() / (r * r);
     e.as_mut_slice().sort_by(f64::total_cmp);
     let (spread, spread_middle) = (e[0], e[1]);
     let trusted = spread_middle >= params.min_spread && (spread < params.min_spread || (params.field_min_ut..=params.field_max_ut).contains(&r));
@@ -175,5 +198,19 @@ mod tests {
         let still = readings(offset, |t| Vector3::new(0.02 * t.sin(), 0.0, 0.01), 30.0);
         assert!(fit_sphere(&still, &SphereFitParams::default()).is_none_or(|f| !f.trusted));
         assert!(fit_sphere(&m[..5], &SphereFitParams::default()).is_none());
+    }
+
+    #[test]
+    fn a_sensor_that_turned_round_once_and_then_kept_still_is_trusted_by_its_coverage() {
+        // 6 s turning about z (a trunk turn in a warm-up), then 90 s facing one way: weighted by
+        // time the readings hardly leave one point, but they covered the circle once.
+        let offset = Vector3::new(-6.0, -23.0, 20.0);
+        let mut m = readings(offset, |t| Vector3::new(0.02 * t.sin(), 0.0, if t < 6.0 { 1.2 } else { 0.0 }), 96.0);
+        let fit = fit_sphere(&m, &SphereFitParams::default()).unwrap();
+        assert!(fit.trusted && fit.spread_middle > 0.05, "{fit:?}");
+        assert!((fit.offset_ut.xy() - offset.xy()).norm() < 0.5, "{}", fit.offset_ut);
+        // The same 96 s without the turn: not trusted.
+        m = readings(offset, |t| Vector3::new(0.02 * t.sin(), 0.0, 0.0), 96.0);
+        assert!(fit_sphere(&m, &SphereFitParams::default()).is_none_or(|f| !f.trusted));
     }
 }
