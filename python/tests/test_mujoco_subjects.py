@@ -245,3 +245,24 @@ def test_the_functional_geometry_lowers_the_floor_of_the_ideal_orientations(sess
         v = r["arm_vectors"][side]
         assert abs(np.linalg.norm(v["upperarm_sensor_m"]) - length) < 0.03, (side, v)
         assert len(v["girdle_gains"]) == 3
+
+
+def test_the_torso_heading_is_right_through_the_poses_though_it_only_turned_round(sessions):
+    """The torso turns round in the warm-up and faces forward otherwise: its whole-session
+    hard-iron fit is trusted by the readings' coverage (or, untrusted, still gives the online
+    calibration its start), so its orientation in the poses is within a few degrees of the
+    truth (it was 30-57° off when the fit was judged by its time-weighted scatter and dropped)."""
+    root, made = sessions
+    spec, folder = made["reach-paper-s00-task8s"]
+    r = _core.process((folder / "session.toml").read_text(), (folder / "imu.csv").read_bytes(), "hapsuit", {}, 100.0,
+                      None, False, 180.0, None, "poses")
+    t_est, q_est = (np.asarray(a) for a in r["tracks"]["torso"])
+    truth = [line.split(",") for line in (folder / "truth_sensors.csv").read_text().splitlines()[1:]]
+    truth = np.array([[float(x) for x in (p[0], *p[2:])] for p in truth if p[1] == "torso"])
+    for pose in ("N", "T", "F"):
+        a, b = _phase(folder, pose)
+        inside = (truth[:, 0] >= a) & (truth[:, 0] <= b)
+        k = np.clip(np.searchsorted(t_est, truth[inside, 0]), 0, len(t_est) - 1)
+        dot = np.abs((q_est[k] * truth[inside, 1:5]).sum(axis=1))
+        err_deg = np.degrees(2 * np.arccos(np.clip(dot, 0, 1)))
+        assert np.median(err_deg) < 4.0, (pose, np.median(err_deg))

@@ -231,7 +231,8 @@ fn process<'py>(
         e.set_item("gyro_saturated", s.gyro_saturated)?;
         e.set_item("accel_saturated", s.accel_saturated)?;
         e.set_item("acc_rejected", s.diagnostics.acc_rejected)?;
-        // The offset removed: the whole-session fit's when trusted, else the method's online one.
+        // The offset removed: the whole-session fit's when trusted, else the fit's (when there is
+        // one) and the method's online one on top.
         let online = s.diagnostics.mag_cal.as_ref().map(|m| (m.offset_ut, m.converged)).or_else(|| {
             s.diagnostics.hapsuit.as_ref().and_then(|h| h.hard_iron_offset_ut.map(|o| (o, h.hard_iron_learned)))
         });
@@ -240,8 +241,9 @@ fn process<'py>(
                 e.set_item("mag_offset_ut", <[f64; 3]>::from(f.offset_ut).to_vec())?;
                 e.set_item("mag_cal_converged", true)?;
             }
-            (_, Some((offset, converged))) => {
-                e.set_item("mag_offset_ut", offset.to_vec())?;
+            (fit, Some((offset, converged))) => {
+                let start = fit.as_ref().map(|f| f.offset_ut).unwrap_or_else(nalgebra::Vector3::zeros);
+                e.set_item("mag_offset_ut", <[f64; 3]>::from(start + nalgebra::Vector3::from(offset)).to_vec())?;
                 e.set_item("mag_cal_converged", converged)?;
             }
             _ => {}

@@ -30,7 +30,8 @@ pub struct ProcessParams {
     /// Offline: each magnetometer's hard-iron offset from the sphere through all its readings of
     /// the session (`magcal::sphere_fit`), removed before the method runs, with the method's own
     /// online calibration off, so the first estimates already have the right heading. A sensor
-    /// whose fit is not trusted (it did not turn enough) keeps the method's online calibration.
+    /// whose fit is not trusted (it did not turn enough) keeps the method's online calibration,
+    /// which starts from the fit's offset.
     pub mag_whole_session: bool,
     pub sphere_fit: SphereFitParams,
     /// Offline: blend a forward and a backward pass of the method (see `estimate_sensor`).
@@ -96,7 +97,8 @@ pub struct SensorResult {
     /// The gyroscope bias subtracted, from the still phase [rad/s].
     pub gyro_bias_rad_s: [f64; 3],
     /// The whole-session hard-iron fit (`ProcessParams::mag_whole_session`); its offset was
-    /// removed from the readings when it is `trusted`.
+    /// removed from the readings (and, when it is not `trusted`, the method's online calibration
+    /// learnt the rest).
     pub mag_fit: Option<SphereFit>,
     pub gyro_saturated: usize,
     pub accel_saturated: usize,
@@ -443,9 +445,14 @@ fn estimate_sensor(s: &ImuSeries, segment: Segment, meta: &SessionMeta, params: 
     let r = Readings::new(s, meta, bias);
     let dt = 1.0 / params.solver.rate_hz;
     let mag_fit = params.mag_whole_session.then(|| fit_sphere(&r.mag.iter().flatten().copied().collect::<Vec<_>>(), &params.sphere_fit)).flatten();
+    // A fit not trusted still removes its offset, and the method's online calibration starts from
+    // it: across the directions the readings spanned it is the circle's centre (a torso that
+    // turned round), along the others the fit's prior holds it to 0, where the online calibration
+    // would start anyway.
     let (main_params, offset) = match mag_fit {
         Some(fit) if fit.trusted => (params.orientation.clone().with(params.method.mag_cal_switch(), false), fit.offset_ut),
-        _ => (params.orientation.clone(), Vector3::zeros()),
+        Some(fit) => (params.orientation.clone(), fit.offset_ut),
+        None => (params.orientation.clone(), Vector3::zeros()),
     };
     let gap_us = (params.smooth_gap_s * 1e6) as i64;
     let mask = if params.smooth { rest_mask(&r, 5) } else { Vec::new() };
