@@ -38,6 +38,10 @@ pub struct ProcessParams {
     pub smooth: bool,
     /// A gap between samples longer than this makes the integration lose track [s].
     pub smooth_gap_s: f64,
+    /// A pass that has tracked this long since it last lost track is as good as one that has
+    /// tracked longer: the blend weighs two such passes alike [s]. 4 s, chosen on the MuJoCo
+    /// tuning subjects (docs/offline-processing.md, step 5).
+    pub smooth_settle_s: f64,
     /// How the arms' segment vectors are found (`GeometryMethod::OFFLINE_DEFAULT` unless set).
     pub geometry: GeometryMethod,
     /// The functional geometry's settings (its girdle model among them).
@@ -73,6 +77,7 @@ impl ProcessParams {
             sphere_fit: SphereFitParams::default(),
             smooth: true,
             smooth_gap_s: 0.05,
+            smooth_settle_s: 4.0,
             geometry: GeometryMethod::OFFLINE_DEFAULT,
             functional: FunctionalParams::default(),
         }
@@ -436,6 +441,26 @@ fn rest_window(r: &Readings, mask: &[bool], i: usize, mag_offset_ut: &Vector3<f6
 
 
 
+/// The forward pass's weight in the blend at one instant, from each pass's (age, lost) (`Track`).
+/// A pass's error after it lost track decays as its correction catches up, so the pass that has
+/// run longer is much the better one: the weights go with the fourth power of the run times, a
+/// smooth switch that still averages the two where they ran alike. Two passes that have both
+/// tracked for `settle_s` count alike: their errors are then the filter's lag, of opposite signs
+/// forward and backward, which the mean cancels. A pass that lost track and has not yet regained
+/// it at a rest counts for a thousandth. Where both lost track (in a stretch of clipped rates),
+/// the one that lost it more recently has missed less rotation, so the weights go the other way.
+fn forward_weight((fwd_age_s, fwd_lost): (f64, bool), (bwd_age_s, bwd_lost): (f64, bool), settle_s: f64) -> f64 {
+    let (a, b) = (fwd_age_s.max(0.0).powi(4), bwd_age_s.max(0.0).powi(4));
+    let settled = |age: f64| age.clamp(0.0, settle_s).powi(4);
+    let (wa, wb) = match (fwd_lost, bwd_lost) {
+        (false, false) => (settled(fwd_age_s), settled(bwd_age_s)),
+        (true, false) => (1e-3 * a, b),
+        (false, true) => (a, 1e-3 * b),
+        (true, true) => (b, a),
+    };
+    if wa + wb > 0.0 { wa / (wa + wb) } else { 0.5 }
+}
+
 /// One sensor: the whole-session hard-iron fit when it is on, then the forward pass and,
 /// offline, the backward pass started from the forward pass's end, blended so that each instant
 /// leans on the pass that has run longer since it last lost track (a gap, a clipped rate, the
@@ -463,20 +488,7 @@ fn estimate_sensor(s: &ImuSeries, segment: Segment, meta: &SessionMeta, params: 
     if params.smooth {
         let (bwd, _) = run_filter(&r, &s.t_us, params.method, &main_params, &offset, dt, true, Seed::Track(&fwd), rest, gap_us)?;
         for i in 0..q.len() {
-            // A pass's error after it lost track decays as its correction catches up, so the pass
-            // that has run longer is much the better one: the weights go with the fourth power of
-            // the run times, a smooth switch that still averages the two where they ran alike. A
-            // pass that lost track and has not yet regained it at a rest counts for a thousandth.
-            // Where both lost track (in a stretch of clipped rates), the one that lost it more
-            // recently has missed less rotation, so the weights go the other way.
-            let (a, b) = (fwd.age_s[i].max(0.0).powi(4), bwd.age_s[i].max(0.0).powi(4));
-            let (wa, wb) = match (fwd.lost[i], bwd.lost[i]) {
-                (false, false) => (a, b),
-                (true, false) => (1e-3 * a, b),
-                (false, true) => (a, 1e-3 * b),
-                (true, true) => (b, a),
-            };
-            let w_forward = if wa + wb > 0.0 { wa / (wa + wb) } else { 0.5 };
+            let w_forward = forward_weight((fwd.age_s[i], fwd.lost[i]), (bwd.age_s[i], bwd.lost[i]), params.smooth_settle_s);
             q[i] = slerp_shortest(&bwd.q[i], &fwd.q[i], w_forward);
         }
     }
@@ -597,6 +609,18 @@ mod tests {
             build(*m, &p.orientation.clone().with(m.mag_cal_switch(), false)).unwrap();
         }
         assert_eq!(ProcessParams::default().method, Method::OFFLINE_DEFAULT);
+    }
+
+    #[test]
+    fn the_blend_weighs_settled_passes_alike_and_a_pass_that_just_regained_track_little() {
+        // Both tracking, one for 20 s, the other for 100 s: alike once both passed 4 s.
+        assert_eq!(forward_weight((20.0, false), (100.0, false), 4.0), 0.5);
+        // One regained track 1 s ago: the other, settled, dominates (1/257).
+        let w = forward_weight((1.0, false), (100.0, false), 4.0);
+        assert!(w > 0.0 && w < 0.004, "{w}");
+        // Lost and not regained: a thousandth of the run-time weight; both lost: the more recent.
+        assert!(forward_weight((50.0, true), (30.0, false), 4.0) < 0.01);
+        assert!(forward_weight((0.5, true), (3.0, true), 4.0) > 0.99);
     }
 
     #[test]
