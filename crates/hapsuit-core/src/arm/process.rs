@@ -39,8 +39,9 @@ pub struct ProcessParams {
     /// A gap between samples longer than this makes the integration lose track [s].
     pub smooth_gap_s: f64,
     /// A pass that has tracked this long since it last lost track is as good as one that has
-    /// tracked longer: the blend weighs two such passes alike [s]. 4 s, chosen on the MuJoCo
-    /// tuning subjects (docs/offline-processing.md, step 5).
+    /// tracked longer: the blend weighs two such passes alike [s]. 8 s: 4 s was better on the
+    /// MuJoCo tuning subjects but put a hand of `hapsuit simulate`'s seed 4 at 3.3° joint RMSE
+    /// (docs/offline-processing.md, step 5).
     pub smooth_settle_s: f64,
     /// How the arms' segment vectors are found (`GeometryMethod::OFFLINE_DEFAULT` unless set).
     pub geometry: GeometryMethod,
@@ -77,7 +78,7 @@ impl ProcessParams {
             sphere_fit: SphereFitParams::default(),
             smooth: true,
             smooth_gap_s: 0.05,
-            smooth_settle_s: 4.0,
+            smooth_settle_s: 8.0,
             geometry: GeometryMethod::OFFLINE_DEFAULT,
             functional: FunctionalParams::default(),
         }
