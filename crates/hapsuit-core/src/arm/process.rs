@@ -30,13 +30,19 @@ pub struct ProcessParams {
     /// Offline: each magnetometer's hard-iron offset from the sphere through all its readings of
     /// the session (`magcal::sphere_fit`), removed before the method runs, with the method's own
     /// online calibration off, so the first estimates already have the right heading. A sensor
-    /// whose fit is not trusted (it did not turn enough) keeps the method's online calibration.
+    /// whose fit is not trusted (it did not turn enough) keeps the method's online calibration,
+    /// which starts from the fit's offset.
     pub mag_whole_session: bool,
     pub sphere_fit: SphereFitParams,
     /// Offline: blend a forward and a backward pass of the method (see `estimate_sensor`).
     pub smooth: bool,
     /// A gap between samples longer than this makes the integration lose track [s].
     pub smooth_gap_s: f64,
+    /// A pass that has tracked this long since it last lost track is as good as one that has
+    /// tracked longer: the blend weighs two such passes alike [s]. 8 s: 4 s was better on the
+    /// MuJoCo tuning subjects but put a hand of `hapsuit simulate`'s seed 4 at 3.3° joint RMSE
+    /// (docs/offline-processing.md, step 5).
+    pub smooth_settle_s: f64,
     /// How the arms' segment vectors are found (`GeometryMethod::OFFLINE_DEFAULT` unless set).
     pub geometry: GeometryMethod,
     /// The functional geometry's settings (its girdle model among them).
@@ -72,6 +78,7 @@ impl ProcessParams {
             sphere_fit: SphereFitParams::default(),
             smooth: true,
             smooth_gap_s: 0.05,
+            smooth_settle_s: 8.0,
             geometry: GeometryMethod::OFFLINE_DEFAULT,
             functional: FunctionalParams::default(),
         }
@@ -96,7 +103,8 @@ pub struct SensorResult {
     /// The gyroscope bias subtracted, from the still phase [rad/s].
     pub gyro_bias_rad_s: [f64; 3],
     /// The whole-session hard-iron fit (`ProcessParams::mag_whole_session`); its offset was
-    /// removed from the readings when it is `trusted`.
+    /// removed from the readings (and, when it is not `trusted`, the method's online calibration
+    /// learnt the rest).
     pub mag_fit: Option<SphereFit>,
     pub gyro_saturated: usize,
     pub accel_saturated: usize,
@@ -434,6 +442,26 @@ fn rest_window(r: &Readings, mask: &[bool], i: usize, mag_offset_ut: &Vector3<f6
 
 
 
+/// The forward pass's weight in the blend at one instant, from each pass's (age, lost) (`Track`).
+/// A pass's error after it lost track decays as its correction catches up, so the pass that has
+/// run longer is much the better one: the weights go with the fourth power of the run times, a
+/// smooth switch that still averages the two where they ran alike. Two passes that have both
+/// tracked for `settle_s` count alike: their errors are then the filter's lag, of opposite signs
+/// forward and backward, which the mean cancels. A pass that lost track and has not yet regained
+/// it at a rest counts for a thousandth. Where both lost track (in a stretch of clipped rates),
+/// the one that lost it more recently has missed less rotation, so the weights go the other way.
+fn forward_weight((fwd_age_s, fwd_lost): (f64, bool), (bwd_age_s, bwd_lost): (f64, bool), settle_s: f64) -> f64 {
+    let (a, b) = (fwd_age_s.max(0.0).powi(4), bwd_age_s.max(0.0).powi(4));
+    let settled = |age: f64| age.clamp(0.0, settle_s).powi(4);
+    let (wa, wb) = match (fwd_lost, bwd_lost) {
+        (false, false) => (settled(fwd_age_s), settled(bwd_age_s)),
+        (true, false) => (1e-3 * a, b),
+        (false, true) => (a, 1e-3 * b),
+        (true, true) => (b, a),
+    };
+    if wa + wb > 0.0 { wa / (wa + wb) } else { 0.5 }
+}
+
 /// One sensor: the whole-session hard-iron fit when it is on, then the forward pass and,
 /// offline, the backward pass started from the forward pass's end, blended so that each instant
 /// leans on the pass that has run longer since it last lost track (a gap, a clipped rate, the
@@ -443,9 +471,14 @@ fn estimate_sensor(s: &ImuSeries, segment: Segment, meta: &SessionMeta, params: 
     let r = Readings::new(s, meta, bias);
     let dt = 1.0 / params.solver.rate_hz;
     let mag_fit = params.mag_whole_session.then(|| fit_sphere(&r.mag.iter().flatten().copied().collect::<Vec<_>>(), &params.sphere_fit)).flatten();
+    // A fit not trusted still removes its offset, and the method's online calibration starts from
+    // it: across the directions the readings spanned it is the circle's centre (a torso that
+    // turned round), along the others the fit's prior holds it to 0, where the online calibration
+    // would start anyway.
     let (main_params, offset) = match mag_fit {
         Some(fit) if fit.trusted => (params.orientation.clone().with(params.method.mag_cal_switch(), false), fit.offset_ut),
-        _ => (params.orientation.clone(), Vector3::zeros()),
+        Some(fit) => (params.orientation.clone(), fit.offset_ut),
+        None => (params.orientation.clone(), Vector3::zeros()),
     };
     let gap_us = (params.smooth_gap_s * 1e6) as i64;
     let mask = if params.smooth { rest_mask(&r, 5) } else { Vec::new() };
@@ -456,20 +489,7 @@ fn estimate_sensor(s: &ImuSeries, segment: Segment, meta: &SessionMeta, params: 
     if params.smooth {
         let (bwd, _) = run_filter(&r, &s.t_us, params.method, &main_params, &offset, dt, true, Seed::Track(&fwd), rest, gap_us)?;
         for i in 0..q.len() {
-            // A pass's error after it lost track decays as its correction catches up, so the pass
-            // that has run longer is much the better one: the weights go with the fourth power of
-            // the run times, a smooth switch that still averages the two where they ran alike. A
-            // pass that lost track and has not yet regained it at a rest counts for a thousandth.
-            // Where both lost track (in a stretch of clipped rates), the one that lost it more
-            // recently has missed less rotation, so the weights go the other way.
-            let (a, b) = (fwd.age_s[i].max(0.0).powi(4), bwd.age_s[i].max(0.0).powi(4));
-            let (wa, wb) = match (fwd.lost[i], bwd.lost[i]) {
-                (false, false) => (a, b),
-                (true, false) => (1e-3 * a, b),
-                (false, true) => (a, 1e-3 * b),
-                (true, true) => (b, a),
-            };
-            let w_forward = if wa + wb > 0.0 { wa / (wa + wb) } else { 0.5 };
+            let w_forward = forward_weight((fwd.age_s[i], fwd.lost[i]), (bwd.age_s[i], bwd.lost[i]), params.smooth_settle_s);
             q[i] = slerp_shortest(&bwd.q[i], &fwd.q[i], w_forward);
         }
     }
@@ -590,6 +610,18 @@ mod tests {
             build(*m, &p.orientation.clone().with(m.mag_cal_switch(), false)).unwrap();
         }
         assert_eq!(ProcessParams::default().method, Method::OFFLINE_DEFAULT);
+    }
+
+    #[test]
+    fn the_blend_weighs_settled_passes_alike_and_a_pass_that_just_regained_track_little() {
+        // Both tracking, one for 20 s, the other for 100 s: alike once both passed 4 s.
+        assert_eq!(forward_weight((20.0, false), (100.0, false), 4.0), 0.5);
+        // One regained track 1 s ago: the other, settled, dominates (1/257).
+        let w = forward_weight((1.0, false), (100.0, false), 4.0);
+        assert!(w > 0.0 && w < 0.004, "{w}");
+        // Lost and not regained: a thousandth of the run-time weight; both lost: the more recent.
+        assert!(forward_weight((50.0, true), (30.0, false), 4.0) < 0.01);
+        assert!(forward_weight((0.5, true), (3.0, true), 4.0) > 0.99);
     }
 
     #[test]
