@@ -21,9 +21,9 @@ def line(a, b, duration_s=1.0, dt_s=0.01) -> Primitive:
     return t, np.asarray(a) + (t / duration_s)[:, None] * (np.asarray(b) - np.asarray(a))
 
 
-def small_skill() -> Skill:
+def small_skill(transport_s: float = 1.0) -> Skill:
     prims = {"approach": learn_primitive("object", [line([0, 0, 0.15], [0, 0, 0.02])]),
-             "transport": learn_primitive("target", [line([0.05, -0.3, 0.02], [0, 0, 0.02])]),
+             "transport": learn_primitive("target", [line([0.05, -0.3, 0.02], [0, 0, 0.02], transport_s)]),
              "retreat": learn_primitive("target", [line([0, 0, 0.02], [0, 0, 0.15])])}
     return Skill(side="right", R_base_hand=R_DOWN, primitives=prims, close_command_m=0.040, open_command_m=0.084,
                  holding_force_n=10.0, held_opening_m=0.067, grasp_duration_s=0.5, release_duration_s=0.3,

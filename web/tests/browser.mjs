@@ -37,14 +37,15 @@ const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '.
 const python = path.resolve(process.env.HAPSUIT_PYTHON || path.join(root, '.venv', 'bin', 'python'));
 export const artefacts = path.join(root, 'web', 'test-artifacts');
 
-// The page against the real chain (tests/live_server.py OUT ...serverArgs): the page is opened
+// The page against the real chain (tests/live_server.py OUT ...serverArgs; `server`: another of
+// tests/'s servers with the same protocol, e.g. skill_server.py): the page is opened
 // from the URL the server printed (it carries the run's token, and the cookie is set in the
 // page's own context), and once it draws states the suit and the pipeline start. Resolves
 // { server, browser, page, errors, close }; `errors` collects the page's uncaught errors;
 // `server.urls[1]` is a viewer's URL.
-export async function openLiveDashboard(out, serverArgs, { launchArgs = [], viewport = { width: 1400, height: 860 } } = {}) {
+export async function openLiveDashboard(out, serverArgs, { launchArgs = [], viewport = { width: 1400, height: 860 }, server: script = 'live_server.py' } = {}) {
   mkdirSync(artefacts, { recursive: true });
-  const server = await startServer(python, [path.join(root, 'web', 'tests', 'live_server.py'), out, ...serverArgs], { cwd: root });
+  const server = await startServer(python, [path.join(root, 'web', 'tests', script), out, ...serverArgs], { cwd: root });
   const browser = await launch(launchArgs);
   const page = await (await browser.newContext({ viewport })).newPage();
   const errors = [];
@@ -52,7 +53,7 @@ export async function openLiveDashboard(out, serverArgs, { launchArgs = [], view
   await page.goto(server.url);
   await page.waitForFunction(() => window.hapsuit && window.hapsuit.frames > 3, null, { timeout: 30000 })
     .catch((e) => { throw new Error(`page never drew a state (${errors.join('; ')}): ${e.message}`); });
-  server.proc.stdin.write('start\n');  // the page is up: the suit and the pipeline start
+  server.proc.stdin.write('start\n');  // the page is up: the suit and the pipeline (or the skill) start
   return { server, browser, page, errors, close: async () => { await browser.close(); server.stop(); } };
 }
 
