@@ -8,7 +8,9 @@ checks, from outside:
 - the calibration completes and every object of the scene is placed;
 - the robot holds when the data stops: once every object is placed the proxy stops forwarding
   from the boards (``blackout``), and the pipeline must hold within its staleness limit plus one
-  tick of the last sample it got, its commanded joints not moving after;
+  tick of the last sample it got, its commanded joints not moving after; then the data comes back
+  (``resume``), the operator presses the clutch again as the pipeline asks, and finishes its task
+  (the suit's report: a second press, the task done);
 - no replayed or unauthenticated datagram is taken: no board's session restarts (pipeline and
   suit), no board has more packets accepted than the suit sent, and the attacks are counted
   (wrong-key and flood datagrams rejected, replays and duplicates dropped as such);
@@ -35,6 +37,8 @@ from hapsuit.commands.demo import demo_pipeline
 from hapsuit.robot import assets_dir
 
 SCENE = assets_dir() / "scenes" / "pick_place.toml"
+# The simulated suit's longest run without --duration-s (spec/sim-suit.md) [s of its clock].
+SUIT_MAX_S = 600.0
 ATTACK_RATE_PER_S = 200.0
 ALL_ATTACKS = {a: ATTACK_RATE_PER_S for a in ("replay_per_s", "bit_flip_per_s", "wrong_key_per_s", "random_per_s", "flood_per_s")}
 
@@ -59,10 +63,8 @@ CELLS: dict[str, dict] = {
 }
 # The cells `make test` runs (scaled clock): the worst network, and every attack with loss.
 QUICK = ["network_all", "everything"]
-# Bursts longer than the 100 ms staleness limit hold the robot by design; the cell completes only
-# with an operator who presses the clutch again after a hold (issue 21, item 1). On a loaded
-# machine any cell may see a sensor go stale now and then, with the same result.
-NEEDS_REACTING_OPERATOR = {"bursts_200ms"}
+# Bursts longer than the 100 ms staleness limit hold the robot by design: the simulated operator
+# presses the clutch again when asked and the cell completes.
 
 
 @dataclass
@@ -133,7 +135,10 @@ def run_cell(name: str, spec: dict, *, seed: int = 1, clock_scale: float = 1.5, 
     pipe = demo_pipeline(key, seed, clock_scale, SCENE)
     pipe.start(None)
     cli = [sys.executable, "-m", "hapsuit.cli"]
-    suit_s = duration_s or 200.0
+    # The suit ends 1 s after its task (at most SUIT_MAX_S of its clock) or after `duration_s`;
+    # the proxy outlasts it, and the cell gives up at the suit's longest on the real clock.
+    suit_s = duration_s or SUIT_MAX_S
+    give_up = time.monotonic() + suit_s / clock_scale + 60.0
     proxy = subprocess.Popen(cli + ["fault-proxy", "--port", str(pipe.port), "--duration-s", str(suit_s + 120.0),
                                     "--clock-scale", str(clock_scale), "--seed", str(seed)] + proxy_args(spec),
                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -151,12 +156,17 @@ def run_cell(name: str, spec: dict, *, seed: int = 1, clock_scale: float = 1.5, 
         suit = subprocess.Popen(suit_cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         t0, calibrated_s, hold, next_sample = time.monotonic(), None, None, 0.0
         while suit.poll() is None:
+            if time.monotonic() > give_up:
+                result.failures.append(f"the suit did not end within {suit_s:.0f} s of its clock")
+                return result
             s = pipe.snapshot()
             if calibrated_s is None and s["calibration"]["phase"] == "done":
                 calibrated_s = (time.monotonic() - t0) * clock_scale
             placed = sum(1 for o in s["objects"] if o.get("success"))
             if hold is None and placed == len(s["objects"]) and not duration_s:
                 hold = _hold_after_blackout(pipe, proxy, s, clock_scale)
+                proxy.stdin.write("resume\n")
+                proxy.stdin.flush()
             if sample is not None and time.monotonic() >= next_sample:
                 sample(pipe, {"proxy": proxy.pid, "suit": suit.pid})
                 next_sample = time.monotonic() + 1.0
@@ -199,6 +209,10 @@ def _check(result: CellResult, final: dict, report: dict, proxied: dict, hold: d
     if len(placed) != len(final["objects"]):
         fail(f"placed {len(placed)} of {len(final['objects'])}")
     if not soak:
+        if not report["task_done"]:
+            fail("the operator never finished its task (after the hold: no press the pipeline took)")
+        elif hold is not None and hold.get("held") and len(report["clutch_presses_s"]) < 2:
+            fail(f"the robot held, but the operator pressed the clutch only at {report['clutch_presses_s']}")
         if hold is None:
             fail("the data was never stopped (not every object placed)")
         elif not hold["held"]:
@@ -290,11 +304,10 @@ def main(argv: list[str] | None = None) -> int:
     for name in names:
         r = run_cell(name, CELLS[name], seed=args.seed, clock_scale=args.clock_scale)
         h = r.figures.get("hold") or {}
-        note = " (needs an operator who presses the clutch again after a hold)" if name in NEEDS_REACTING_OPERATOR and not r.ok else ""
         print(f"{name:<20} {'ok  ' if r.ok else 'FAIL'} placed {r.figures.get('placed', '-')}, calibrated at "
               f"{r.figures.get('calibrated_at_s') or float('nan'):.1f} s, hold {h.get('hold_after_last_sample_ms', float('nan')):.0f} ms "
               f"after the last sample, rejected {r.figures.get('rejected', '-')}, dropped {r.figures.get('dropped_as_replays', '-')}"
-              + "".join(f"\n    {f}" for f in r.failures) + note, flush=True)
+              + "".join(f"\n    {f}" for f in r.failures), flush=True)
         results.append(r)
     if args.soak_minutes > 0:
         r = soak(args.soak_minutes, args.seed)
