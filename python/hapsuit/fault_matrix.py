@@ -39,6 +39,8 @@ from hapsuit.robot import assets_dir
 SCENE = assets_dir() / "scenes" / "pick_place.toml"
 # The simulated suit's longest run without --duration-s (spec/sim-suit.md) [s of its clock].
 SUIT_MAX_S = 600.0
+# How long the data stops once every object is placed [s of the clock].
+BLACKOUT_S = 0.6
 ATTACK_RATE_PER_S = 200.0
 ALL_ATTACKS = {a: ATTACK_RATE_PER_S for a in ("replay_per_s", "bit_flip_per_s", "wrong_key_per_s", "random_per_s", "flood_per_s")}
 
@@ -102,7 +104,9 @@ def _hold_after_blackout(pipe, proxy, before: dict, clock_scale: float) -> dict:
     proxy.stdin.write("blackout\n")
     proxy.stdin.flush()
     snaps = []
-    deadline = time.monotonic() + 1.0 / clock_scale + 1.0
+    # Shorter than the boards' link timeout (1 s of the clock): the data comes back to the same
+    # sessions, and any new session counts as a failure.
+    deadline = time.monotonic() + BLACKOUT_S / clock_scale
     while time.monotonic() < deadline:
         snaps.append(pipe.snapshot())
         time.sleep(0.005)

@@ -2,18 +2,14 @@
 fault proxy on a scaled clock: the worst network (30 % loss, 20 ms jitter, reordering and
 duplication in both directions) and the same with every attack at 200 datagrams per second.
 In each: calibrated, every object placed, the robot holds within 100 ms + a tick of the data
-stopping, no replayed or unauthenticated datagram taken (sessions, accepted counts), the attacks
+stopping and the operator presses the clutch again and finishes once it comes back, no replayed
+or unauthenticated datagram taken (sessions, accepted counts), the attacks
 counted, nothing crashed. `make soak` runs every cell and a 30-minute run.
 
-The cells run when HAPSUIT_FAULT_CELLS=1 (make test-faults runs every cell): both pass at a load
-of ~10 on 2 cores (3 of 3 placed, held 89 and 94 ms after the last sample), but the demo's
-scripted operator never presses the clutch again after a hold, and at a load of 17-20 a sensor
-goes stale now and then (`hapsuit demo` on main placed 0 of 3 then), so a cell fails with the
-machine's load until the operator reacts to a hold (issue 21, item 1)."""
+Each cell is about a minute and a half of real time (clock x1.5). Their figures, and every
+cell's, in the report of `make test-faults`."""
 
 from __future__ import annotations
-
-import os
 
 import pytest
 
@@ -26,8 +22,6 @@ def test_the_proxy_options_of_a_cell():
     assert fault_matrix.proxy_args({}) == []
 
 
-@pytest.mark.skipif(os.environ.get("HAPSUIT_FAULT_CELLS") != "1",
-                    reason="the whole chain per cell: HAPSUIT_FAULT_CELLS=1 (see the module documentation)")
 @pytest.mark.parametrize("cell", fault_matrix.QUICK)
 def test_a_cell_of_the_fault_matrix(cell, tmp_path):
     r = fault_matrix.run_cell(cell, fault_matrix.CELLS[cell], clock_scale=1.5, out=tmp_path)
