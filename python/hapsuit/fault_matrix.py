@@ -211,7 +211,9 @@ def _check(result: CellResult, final: dict, report: dict, proxied: dict, hold: d
     if final["calibration"]["phase"] != "done":
         fail(f"calibration: {final['calibration']['phase']}: {final['calibration']['message']}")
     if len(placed) != len(final["objects"]):
-        fail(f"placed {len(placed)} of {len(final['objects'])}")
+        missed = ", ".join(f"{o['name']} {o['placement_error_m'] * 100:.1f} cm from its target, moved {o['moved_m'] * 100:.1f} cm"
+                           for o in final["objects"] if not o.get("success"))
+        fail(f"placed {len(placed)} of {len(final['objects'])} ({missed})")
     if not soak:
         if not report["task_done"]:
             fail("the operator never finished its task (after the hold: no press the pipeline took)")
