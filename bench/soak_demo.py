@@ -45,7 +45,18 @@ def demo(seed: int, scale: float, folder: Path) -> tuple[bool, str]:
     why = "; ".join(f"{name}: {reason}" for name, reason in s.get("not_placed", {}).items())
     cal = s["calibration"]
     return placed == len(s["objects"]), (f"{placed}/{len(s['objects'])} placed, calibration {cal['phase']}, "
-                                         f"{took:.0f} s" + (f" — {why}" if why else ""))
+                                         f"{took:.0f} s; {haptics_line(s['haptics'])}" + (f" — {why}" if why else ""))
+
+
+def haptics_line(haptics: dict) -> str:
+    """The pinch devices over both sides (issue 14's measures, from the demo's summary): the
+    worst free-motion RMS and reversal rate, the worst contact error, the most energy given."""
+    m = list(haptics.values())
+    contact = [h["contact_error_rms_n"] for h in m if h["contacts"]]
+    touch = f"contact ≤ {max(contact):.2f} N RMS" if contact else "no contact"
+    return (f"haptics free ≤ {max(h['free_force_rms_n'] for h in m):.2f} N RMS, "
+            f"≤ {max(h['free_reversals_per_s'] for h in m):.1f} reversals/s, {touch}, "
+            f"energy to the finger ≤ {1000 * max(h['energy_max_j'] for h in m):.1f} mJ")
 
 
 def main() -> int:
