@@ -118,14 +118,14 @@ def run_sweep(args: argparse.Namespace, console) -> int:
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     unknown = [m for m in methods if m not in arms_sweep.METHODS]
     if unknown:
-        console.print(f"[red]hapsuit eval arms: unknown methods {unknown} (expected {', '.join(arms_sweep.METHODS)})[/red]")
+        print_error(console, f"hapsuit eval arms: unknown methods {unknown} (expected {', '.join(arms_sweep.METHODS)})")
         return 2
     t0 = time.monotonic()
     from hapsuit.mujoco_body.body import FEATURES
 
     unknown_features = sorted(set(args.without) - set(FEATURES))
     if unknown_features:
-        console.print(f"[red]hapsuit eval arms: unknown features {unknown_features} (expected {', '.join(FEATURES)})[/red]")
+        print_error(console, f"hapsuit eval arms: unknown features {unknown_features} (expected {', '.join(FEATURES)})")
         return 2
     todo = specs(subjects, selected_variants(args.scenario), task_s=args.task_s, without=tuple(args.without))
     with console.status(f"simulating {len(todo)} MuJoCo sessions (cached ones are kept)"):

@@ -19,6 +19,7 @@ from typing import Callable
 
 import numpy as np
 
+from hapsuit.commands import print_error
 from hapsuit import broad
 from hapsuit.orientation import METHODS, estimate_orientation
 
@@ -195,7 +196,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         return evaluate_and_print(args, Console(width=None if sys.stdout.isatty() else 100))
     except ValueError as e:
-        Console(stderr=True).print(f"[red]hapsuit eval broad:[/red] {e}")
+        print_error(Console(stderr=True), f"hapsuit eval broad: {e}")
         return 2
 
 
