@@ -24,7 +24,8 @@ def run_once(folder: Path, *, dashboard: bool, clock_scale: float, port: int, se
     """Pairs a suit ``sim`` under ``folder``, starts ``hapsuit run``, then ``hapsuit sim-suit`` until
     its operator has done the task, then stops the run (Ctrl-C, as a user would). Returns the run's
     console output, the simulated suit's report and how many objects the run's summary says were
-    placed; raises ``subprocess.TimeoutExpired`` past ``timeout_s`` (both processes killed)."""
+    placed; raises ``subprocess.TimeoutExpired`` past ``timeout_s`` and ``RuntimeError`` (with the run's
+    last lines) when the run does not end within 120 s of its Ctrl-C (both processes killed)."""
     # Wide enough that the console's lines (rich) are never wrapped.
     env = dict(os.environ, XDG_CONFIG_HOME=str(folder / "config"), COLUMNS="400")
     subprocess.run(hapsuit("pair", "--suit", "sim"), env=env, check=True, capture_output=True, timeout=60)
@@ -38,10 +39,14 @@ def run_once(folder: Path, *, dashboard: bool, clock_scale: float, port: int, se
         suit_cmd += ["--seed", str(seed)]
     log = open(folder / "run.log", "w+")
     pipe = subprocess.Popen(run_cmd, env=env, stdout=log, stderr=subprocess.STDOUT, text=True, cwd=folder)
+    hung = None
     try:
         suit = subprocess.run(suit_cmd, env=env, capture_output=True, text=True, timeout=timeout_s, cwd=folder)
         pipe.send_signal(signal.SIGINT)
-        pipe.wait(timeout=120)
+        try:
+            pipe.wait(timeout=120)
+        except subprocess.TimeoutExpired as e:
+            hung = e
     finally:
         if pipe.poll() is None:
             pipe.kill()
@@ -49,6 +54,11 @@ def run_once(folder: Path, *, dashboard: bool, clock_scale: float, port: int, se
     log.seek(0)
     out = log.read()
     log.close()
+    if hung is not None:  # what the run and the suit were doing, not a bare timeout
+        tail = "\n".join(out.splitlines()[-40:])
+        raise RuntimeError(f"hapsuit run did not end within 120 s of Ctrl-C (the suit's operator was done: "
+                           f"sim-suit exit {suit.returncode}, report {suit.stdout[-600:]!r}); "
+                           f"the run's last lines:\n{tail}") from hung
     if suit.returncode != 0:
         raise RuntimeError(f"hapsuit sim-suit failed ({suit.returncode}): {suit.stderr}")
     placed = len(re.findall(r"^object \w+: .*: success", out, re.M))
