@@ -19,6 +19,14 @@ def hapsuit(*args: str) -> list[str]:
     return [sys.executable, "-m", "hapsuit.cli", *args]
 
 
+def _ctrl_c_as_a_terminal_delivers_it() -> None:
+    """In the child before it starts: SIGINT at its default, so Python turns it into
+    KeyboardInterrupt. A harness started in the background by a shell without job control (a CI
+    runner's ``make test &``) has SIGINT ignored, and the child would inherit that: the Ctrl-C this
+    harness sends would then do nothing."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def run_once(folder: Path, *, dashboard: bool, clock_scale: float, port: int, seed: int | None = None,
              timeout_s: float = 600.0) -> dict:
     """Pairs a suit ``sim`` under ``folder``, starts ``hapsuit run``, then ``hapsuit sim-suit`` until
@@ -38,7 +46,8 @@ def run_once(folder: Path, *, dashboard: bool, clock_scale: float, port: int, se
     if seed is not None:
         suit_cmd += ["--seed", str(seed)]
     log = open(folder / "run.log", "w+")
-    pipe = subprocess.Popen(run_cmd, env=env, stdout=log, stderr=subprocess.STDOUT, text=True, cwd=folder)
+    pipe = subprocess.Popen(run_cmd, env=env, stdout=log, stderr=subprocess.STDOUT, text=True, cwd=folder,
+                            preexec_fn=_ctrl_c_as_a_terminal_delivers_it)
     hung = None
     try:
         suit = subprocess.run(suit_cmd, env=env, capture_output=True, text=True, timeout=timeout_s, cwd=folder)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import signal
 import socket
 import subprocess
 
@@ -60,3 +61,24 @@ def test_run_once_says_why_when_the_suit_never_comes(tmp_path):
     assert done.returncode == 0, done.stderr
     assert "waiting for the suit's sensors" in done.stdout, done.stdout
     assert "calibration: warm_up" in done.stdout
+
+
+def test_sigterm_ends_a_run_as_ctrl_c_does(tmp_path):
+    """``kill`` (SIGTERM) ends ``hapsuit run`` cleanly: "interrupted", the summary, exit 0 — the way
+    a service manager or a CI runner (whose children may have SIGINT ignored) stops it."""
+    env = dict(os.environ, XDG_CONFIG_HOME=str(tmp_path / "config"), COLUMNS="400")
+    subprocess.run(readme_live.hapsuit("pair", "--suit", "sim"), env=env, check=True, capture_output=True)
+    cmd = readme_live.hapsuit("run", "--robot", "sim", "--suit", "sim", "--no-dashboard", "--port",
+                              str(free_udp_port()))
+    run = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        for line in run.stdout:  # running, calibration waiting for the boards: then the signal
+            if "waiting for the suit's sensors" in line:
+                break
+        run.send_signal(signal.SIGTERM)
+        out, _ = run.communicate(timeout=60)
+    finally:
+        if run.poll() is None:
+            run.kill()
+    assert run.returncode == 0, out
+    assert "interrupted" in out and "calibration:" in out, out

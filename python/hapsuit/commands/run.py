@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import signal
 import sys
 import time
 from pathlib import Path
@@ -196,7 +197,15 @@ def _new_errors(what: str, source, seen: int, console: Console) -> int:
     return len(errors)
 
 
+def _stop_as_ctrl_c(signum, frame) -> None:
+    """SIGTERM (``kill``, a service manager, a CI runner) ends the run as Ctrl-C does: the robot
+    holds, the recording is finished, the summary printed. A process started in the background
+    by a shell without job control has SIGINT ignored, so SIGTERM is how such a run is ended."""
+    raise KeyboardInterrupt
+
+
 def _run(args, console: Console, robot) -> int:
+    signal.signal(signal.SIGTERM, _stop_as_ctrl_c)
     try:
         pipe = build_pipeline(args, robot)
     except ValueError as e:  # no key, a bad --objects, ...
