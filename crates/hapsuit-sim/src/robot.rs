@@ -37,15 +37,14 @@ impl SimArm {
     }
 
     /// Advances by `dt_s`: each joint moves along the exact solution of the first-order lag toward
-    /// its command, its speed capped at the velocity limit.
+    /// its command, its speed capped at the velocity limit (the core's joint step: the lagged
+    /// point lies between the joint and its clamped command, so within the limits).
     pub fn step(&mut self, dt_s: f64) {
         let decay = if self.lag_s > 0.0 { (-dt_s / self.lag_s).exp() } else { 0.0 };
         for i in 0..self.q_rad.len() {
             let (q, cmd) = (self.q_rad[i], self.q_cmd_rad[i]);
-            let wanted = cmd + (q - cmd) * decay - q;
-            let max_step = self.limits.velocity[i] * dt_s;
-            let step = wanted.clamp(-max_step, max_step);
-            self.q_rad[i] = (q + step).clamp(self.limits.lower[i], self.limits.upper[i]);
+            let lagged = cmd + (q - cmd) * decay;
+            self.q_rad[i] = self.limits.step_towards(i, q, lagged, dt_s, 1.0);
             self.dq_rad_s[i] = (self.q_rad[i] - q) / dt_s;
         }
     }

@@ -3,6 +3,9 @@
 The limits come from the URDF through the Rust core's robot model in the main process
 (``hapsuit.robots.baxter.joint_limits``) and reach the ROS processes as JSON
 ``{joint: [lower_rad, upper_rad, velocity_rad_s]}``: Debian's Python cannot load the Rust core.
+For the same reason the step is a copy of the core's ``JointLimits::step_towards`` (the simulated
+arm's step), tied to it by the shared vectors ``spec/vectors/joint_limit_step.json``
+(``python/tests/test_ros_limits.py``).
 """
 
 from __future__ import annotations
@@ -17,7 +20,8 @@ class JointLimit:
     velocity_rad_s: float
 
     def step_towards(self, q_rad: float, goal_rad: float, dt_s: float, speed: float = 1.0) -> float:
-        """From q, towards the goal clamped to [lower, upper], by at most speed × velocity × dt."""
+        """From q, towards the goal clamped to [lower, upper], by at most speed × velocity × dt
+        (the core's ``JointLimits::step_towards``)."""
         goal = min(max(goal_rad, self.lower_rad), self.upper_rad)
         step_max = speed * self.velocity_rad_s * dt_s
         return q_rad + min(max(goal - q_rad, -step_max), step_max)

@@ -28,6 +28,16 @@ impl JointLimits {
         hit
     }
 
+    /// One step of joint `i` from `q_rad` towards `goal_rad` clamped into its position limits, by
+    /// at most `speed` × its velocity limit × `dt_s` (Baxter's speed ratio, 0..1). The simulated
+    /// arm's step and the ROS side's command stepping (`python/hapsuit/ros/limits.py`, tied to this
+    /// by `spec/vectors/joint_limit_step.json`).
+    pub fn step_towards(&self, i: usize, q_rad: f64, goal_rad: f64, dt_s: f64, speed: f64) -> f64 {
+        let goal = goal_rad.clamp(self.lower[i], self.upper[i]);
+        let step_max = speed * self.velocity[i] * dt_s;
+        q_rad + (goal - q_rad).clamp(-step_max, step_max)
+    }
+
     /// The middle of each joint's range (0 for unlimited joints).
     pub fn middle(&self) -> Vec<f64> {
         self.lower
