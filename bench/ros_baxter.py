@@ -17,6 +17,7 @@ ready again.
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -30,19 +31,21 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python" / "tests"))
 from ros_harness import Ros, backend_for  # noqa: E402
 
+from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD  # noqa: E402
+
 STEPS = 150
 SESSIONS = 5  # each a new back end, so a new phase between its 100 Hz loop and the sim's
-NEUTRAL = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])
+NEUTRAL = BAXTER_NEUTRAL_Q_RAD.copy()
 
 PEER = r"""
-import sys, time, threading, rospy
+import json, sys, time, threading, rospy
 from baxter_core_msgs.msg import JointCommand
 from sensor_msgs.msg import JointState
 rospy.init_node("peer", disable_signals=True)
 pub = rospy.Publisher("/robot/limb/left/joint_command", JointCommand, queue_size=1, tcp_nodelay=True)
 rospy.Publisher("/robot/set_super_enable", __import__("std_msgs.msg").msg.Bool, queue_size=1, latch=True).publish(True)
 names = ["left_" + j for j in ("s0", "s1", "e0", "e1", "w0", "w1", "w2")]
-q = [0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]
+q = json.loads(sys.argv[2])  # the core's neutral pose, from the bench
 seen = threading.Event(); want = [None]
 def cb(m):
     if want[0] is not None and abs(dict(zip(m.name, m.position))["left_w2"] - want[0]) < 1e-9:
@@ -109,7 +112,7 @@ def main() -> int:
     world.start_sim()
     try:
         ours = np.array([x for _ in range(SESSIONS) for x in hapsuit_latencies(world, STEPS // SESSIONS)])
-        peer_out = subprocess.run(["/usr/bin/python3", "-c", PEER, str(STEPS)], env=world.env,
+        peer_out = subprocess.run(["/usr/bin/python3", "-c", PEER, str(STEPS), json.dumps(NEUTRAL.tolist())], env=world.env,
                                   capture_output=True, text=True, timeout=120, check=True).stdout
         peer = np.array([float(x) for x in peer_out.split()])
         recovery = recovery_times(world)

@@ -27,14 +27,18 @@ HAPTIC_TICKS_PER_ROBOT_TICK = 10  # 1 kHz
 TELEOP_POSTURE_GAIN = 0.5
 
 
+#: The coupling's defaults, the paper's gains (the core's ``CouplingGains::PAPER``) and ramp.
+HAPTIC_DEFAULTS = dict(_core.HAPTIC_DEFAULTS)
+
+
 @dataclass(frozen=True)
 class HapticSettings:
     """Gains of the pinch devices' coupling (checked for passivity when the loop is built)."""
 
-    k_h_n_per_m: float = 2000.0
-    b_h_n_s_per_m: float = 0.3
-    f_max_n: float = 10.0
-    ramp_time_s: float = 0.5
+    k_h_n_per_m: float = HAPTIC_DEFAULTS["k_h_n_per_m"]
+    b_h_n_s_per_m: float = HAPTIC_DEFAULTS["b_h_n_s_per_m"]
+    f_max_n: float = HAPTIC_DEFAULTS["f_max_n"]
+    ramp_time_s: float = HAPTIC_DEFAULTS["ramp_time_s"]
 
 
 @dataclass

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from hapsuit import _core
-from hapsuit.robot import baxter_urdf_path, read_urdf
+from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD, baxter_urdf_path, read_urdf
 from hapsuit.robots.base import ArmState, RobotBackend, RobotState
 from hapsuit.robots.sim import SimRobot
 
-NEUTRAL = [0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]
+NEUTRAL = BAXTER_NEUTRAL_Q_RAD.tolist()
 
 
 class Recorder(RobotBackend):

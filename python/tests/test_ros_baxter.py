@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 from ros_harness import backend_for, drive, drive_until_moved, echo_rate_hz, ros, wait_until  # noqa: F401 - ros is a fixture
 
+from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD
 from hapsuit.ros import topics
 
 TARGET = np.array([0.3, -0.4, 0.1, 1.0, 0.2, 1.0, 0.1])
-NEUTRAL = np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0])
+NEUTRAL = BAXTER_NEUTRAL_Q_RAD.copy()  # where the node starts (the harness gives it the core's)
 S0_LIMIT, E1_LOWER = 1.70167993878, -0.05
 
 

@@ -34,7 +34,8 @@ pub struct PyPinchStation {
 #[pymethods]
 impl PyPinchStation {
     #[new]
-    #[pyo3(signature = (k_h_n_per_m = 2000.0, b_h_n_s_per_m = 0.3, f_max_n = 10.0, ramp_time_s = 0.5, period_s = 0.001,
+    #[pyo3(signature = (k_h_n_per_m = CouplingGains::PAPER.k_h_n_per_m, b_h_n_s_per_m = CouplingGains::PAPER.b_h_n_s_per_m,
+                        f_max_n = CouplingGains::PAPER.f_max_n, ramp_time_s = HapticParams::DEFAULT_RAMP_TIME_S, period_s = 0.001,
                         finger_closed_m = 0.01, finger_open_m = 0.09, gripper_closed_m = 0.0, gripper_open_m = 0.1, x_f0_m = 0.09))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -149,7 +150,19 @@ fn haptic_evaluate<'py>(
     Ok(d)
 }
 
+/// The coupling's default gains and ramp (the paper's, `CouplingGains::PAPER`), the one source
+/// Python's `HapticSettings` and the commands' options read them from.
+fn haptic_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let (g, d) = (CouplingGains::PAPER, PyDict::new(py));
+    d.set_item("k_h_n_per_m", g.k_h_n_per_m)?;
+    d.set_item("b_h_n_s_per_m", g.b_h_n_s_per_m)?;
+    d.set_item("f_max_n", g.f_max_n)?;
+    d.set_item("ramp_time_s", HapticParams::DEFAULT_RAMP_TIME_S)?;
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("HAPTIC_DEFAULTS", haptic_defaults(m.py())?)?;
     m.add_function(wrap_pyfunction!(haptic_coupling_force, m)?)?;
     m.add_function(wrap_pyfunction!(haptic_evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(check_passivity, m)?)?;

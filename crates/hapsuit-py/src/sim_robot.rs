@@ -27,7 +27,9 @@ impl PySimBaxter {
 #[pymethods]
 impl PySimBaxter {
     #[new]
-    #[pyo3(signature = (urdf_text, servo_lag_s = 0.05, table_z_m = -0.25, gripper_speed_m_s = 0.1, gripper_max_force_n = 35.0, max_step_s = 0.01))]
+    #[pyo3(signature = (urdf_text, servo_lag_s = SimBaxterParams::default().servo_lag_s, table_z_m = SimBaxterParams::default().table_z_m,
+                        gripper_speed_m_s = GripperParams::default().speed_m_s, gripper_max_force_n = GripperParams::default().max_force_n,
+                        max_step_s = SimBaxterParams::default().max_step_s))]
     fn new(urdf_text: &str, servo_lag_s: f64, table_z_m: f64, gripper_speed_m_s: f64, gripper_max_force_n: f64, max_step_s: f64) -> PyResult<Self> {
         for (name, v) in [("servo_lag_s", servo_lag_s), ("gripper_speed_m_s", gripper_speed_m_s), ("gripper_max_force_n", gripper_max_force_n), ("max_step_s", max_step_s)] {
             if !(v >= 0.0 && v.is_finite()) || (name != "servo_lag_s" && v == 0.0) {
@@ -169,7 +171,22 @@ fn pick_and_place_succeeded(start_m: [f64; 3], end_m: [f64; 3], target_m: [f64; 
     pick_and_place_success(&Vector3::from(start_m), &Vector3::from(end_m), &Vector3::from(target_m))
 }
 
+/// The simulated Baxter's defaults (`SimBaxterParams::default()`), the one source Python's
+/// `SimRobot` and the commands' options read them from.
+fn sim_baxter_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let (p, g) = (SimBaxterParams::default(), GripperParams::default());
+    let d = PyDict::new(py);
+    d.set_item("servo_lag_s", p.servo_lag_s)?;
+    d.set_item("table_z_m", p.table_z_m)?;
+    d.set_item("max_step_s", p.max_step_s)?;
+    d.set_item("gripper_speed_m_s", g.speed_m_s)?;
+    d.set_item("gripper_max_force_n", g.max_force_n)?;
+    d.set_item("gripper_max_opening_m", g.max_opening_m)?;
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("SIM_BAXTER_DEFAULTS", sim_baxter_defaults(m.py())?)?;
     m.add_class::<PySimBaxter>()?;
     m.add_function(wrap_pyfunction!(pick_and_place_succeeded, m)?)?;
     Ok(())

@@ -107,7 +107,7 @@ fn run(method: CouplingMethod, extra_delay_ms: f64, loss: f64, seed: u64) -> Run
     let mut board = HapticBoard::new(BoardClock { offset_us: 0.0, drift_ppm: 0.0 }, SimPinch::new(PinchParams::default(), 0.08));
     let mut gripper = SimGripper::new(GripperParams::default());
     let map = FingerGripperMap::new(0.01, 0.09, 0.0, 0.1).unwrap();
-    let paper = CouplingGains { k_h_n_per_m: 2000.0, b_h_n_s_per_m: 0.3, f_max_n: 10.0 };
+    let paper = CouplingGains::PAPER;
     let reflect = ForceReflection::new(ReflectParams::default(), PinchDevice::spec().port(1e-3)).unwrap();
     let mut host = HostCoupling::new(method, map, paper, reflect);
     let (mut x_f, mut v_f, mut force_heard) = (None::<f64>, 0.0, 0.0);

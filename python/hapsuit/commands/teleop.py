@@ -8,8 +8,8 @@ from rich.markup import escape
 from rich.progress import Progress
 from rich.table import Table
 
-from hapsuit.robots.sim import SimRobot
-from hapsuit.teleop import HapticSettings, plot_tracking, run_teleop
+from hapsuit.robots.sim import SIM_BAXTER_DEFAULTS, SimRobot
+from hapsuit.teleop import HAPTIC_DEFAULTS, HapticSettings, plot_tracking, run_teleop
 from hapsuit.teleop_session import read_teleop_session
 
 
@@ -71,10 +71,14 @@ def register(subparsers) -> None:
     p.add_argument("--robot", choices=["sim"], default="sim", help="robot back end (default: sim)")
     p.add_argument("--method", choices=["damped", "paper"], default="damped", help="CLIK method (default: damped)")
     p.add_argument("--objects", help="objects on the table, NAME@X,Y;... (tennis_ball, small_plastic_bottle, glass)")
-    p.add_argument("--servo-lag", type=float, default=0.05, help="simulated servo lag [s] (default 0.05)")
+    p.add_argument("--servo-lag", type=float, default=SIM_BAXTER_DEFAULTS["servo_lag_s"],
+                   help=f"simulated servo lag [s] (default {SIM_BAXTER_DEFAULTS['servo_lag_s']:g})")
     p.add_argument("--scale", type=float, help="robot metres per operator metre (default: the robot's reach over the operator's)")
-    p.add_argument("--k-h", type=float, default=2000.0, help="haptic stiffness K_h [N/m] (default 2000; refused unless passive)")
-    p.add_argument("--b-h", type=float, default=0.3, help="haptic damping B_h [N·s/m] (default 0.3)")
-    p.add_argument("--f-max", type=float, default=10.0, help="haptic force limit [N] (default 10)")
+    p.add_argument("--k-h", type=float, default=HAPTIC_DEFAULTS["k_h_n_per_m"],
+                   help=f"haptic stiffness K_h [N/m] (default {HAPTIC_DEFAULTS['k_h_n_per_m']:g}; refused unless passive)")
+    p.add_argument("--b-h", type=float, default=HAPTIC_DEFAULTS["b_h_n_s_per_m"],
+                   help=f"haptic damping B_h [N·s/m] (default {HAPTIC_DEFAULTS['b_h_n_s_per_m']:g})")
+    p.add_argument("--f-max", type=float, default=HAPTIC_DEFAULTS["f_max_n"],
+                   help=f"haptic force limit [N] (default {HAPTIC_DEFAULTS['f_max_n']:g})")
     p.add_argument("--plot", help="write the paper's Fig. 13 (hand target and end effector over time) to this PNG")
     p.set_defaults(func=run)

@@ -16,13 +16,17 @@ from hapsuit.robots.base import ArmState, RobotBackend, RobotState
 
 #: The objects the simulator knows.
 OBJECTS = ("tennis_ball", "small_plastic_bottle", "glass")
+#: The simulation's defaults (the core's ``SimBaxterParams::default()``): servo lag [s], table
+#: height [m, base frame], gripper speed [m/s], force [N] and opening [m], internal step [s].
+SIM_BAXTER_DEFAULTS = dict(_core.SIM_BAXTER_DEFAULTS)
 
 
 class SimRobot(RobotBackend):
     """A simulated dual-arm Baxter, starting at the neutral pose with the grippers open."""
 
-    def __init__(self, servo_lag_s: float = 0.05, table_z_m: float = -0.25,
-                 gripper_speed_m_s: float = 0.1, urdf_path=None):
+    def __init__(self, servo_lag_s: float = SIM_BAXTER_DEFAULTS["servo_lag_s"],
+                 table_z_m: float = SIM_BAXTER_DEFAULTS["table_z_m"],
+                 gripper_speed_m_s: float = SIM_BAXTER_DEFAULTS["gripper_speed_m_s"], urdf_path=None):
         text = read_urdf(urdf_path or baxter_urdf_path())
         self._sim = _core.SimBaxter(text, servo_lag_s=servo_lag_s, table_z_m=table_z_m,
                                     gripper_speed_m_s=gripper_speed_m_s)

@@ -2,7 +2,7 @@
 
 Runs under /usr/bin/python3 with the generated messages on PYTHONPATH (``make ros``)::
 
-    python3 -m hapsuit_ros.sim_baxter --limits JSON [--object-pct 40]
+    python3 -m hapsuit_ros.sim_baxter --limits JSON --neutral-q-rad JSON [--object-pct 40]
 
 What it models (enough to test a client against; the kinematics are not simulated, so it publishes
 no endpoint state):
@@ -11,7 +11,9 @@ no endpoint state):
 - ``/robot/joint_states`` (JointState, every joint of the robot in the robot's alphabetical order,
   ``--rate`` Hz); each arm in position mode moves towards its JointCommand at
   speed_ratio × its velocity limit, within its position limits (both from the URDF, given as
-  ``--limits``), and only when enabled;
+  ``--limits``; the step is the core's, ``hapsuit.ros.limits``), and only when enabled; the arms
+  start at Baxter's neutral pose, given by the main process as ``--neutral-q-rad`` (the core's
+  ``BAXTER_NEUTRAL_Q_RAD``: this interpreter cannot load the core);
 - the command timeout: an arm whose commands stop for longer than its
   ``joint_command_timeout`` (default 0.2 s) holds where it is;
 - the electric grippers: ``calibrate`` (takes 0.2 s), then ``go`` {"position": 0..100} moves the
@@ -53,7 +55,6 @@ from std_msgs.msg import Bool, Empty, Float64
 from . import node, topics
 from .limits import parse_limits
 
-NEUTRAL = {"s0": 0.0, "s1": -0.55, "e0": 0.0, "e1": 0.75, "w0": 0.0, "w1": 1.26, "w2": 0.0}
 GRIPPER_ID = 65538  # the id Baxter's electric gripper reports
 GRIPPER_SPEED_PCT_S = 200.0
 CALIBRATION_S = 0.2
@@ -61,11 +62,11 @@ SQUEEZE_FORCE_PCT_PER_PCT = 5.0  # force % per % the fingers are commanded past 
 
 
 class SimArm:
-    def __init__(self, side: str, limits, command_timeout_s: float):
+    def __init__(self, side: str, limits, q0_rad: list[float], command_timeout_s: float):
         self.side = side
         self.names = topics.joint_names(side)
         self.limits = parse_limits(limits, self.names)
-        self.q = [NEUTRAL[j] for j in topics.JOINTS]
+        self.q = [float(q) for q in q0_rad]
         self.dq = [0.0] * 7
         self.target = list(self.q)
         self.t_command = -1e9
@@ -228,7 +229,7 @@ class SimBaxter:
         self.lock = threading.Lock()
         self.world = world(args.world) if args.world else None
         if self.world is None:
-            self.arms = {s: SimArm(s, limits, args.command_timeout) for s in sides}
+            self.arms = {s: SimArm(s, limits, args.neutral_q_rad, args.command_timeout) for s in sides}
             self.grippers = {s: SimGripper(args.object_pct) for s in sides}
         else:
             self.arms = {s: WorldArm(s, self.world, args.command_timeout) for s in sides}
@@ -341,6 +342,8 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="sim_baxter", description=__doc__.split("\n")[0])
     p.add_argument("--limits", required=True, help="JSON {joint: [lower, upper, velocity]}, as "
                    "hapsuit.robots.baxter.joint_limits() gives from the URDF")
+    p.add_argument("--neutral-q-rad", metavar="JSON", type=json.loads, help="the arms' start (s0, s1, e0, e1, w0, w1, w2) "
+                   "[rad], as hapsuit.robot.BAXTER_NEUTRAL_Q_RAD gives from the core (needed without --world)")
     p.add_argument("--rate", type=float, default=100.0, help="joint and gripper state rate [Hz]")
     p.add_argument("--command-timeout", type=float, default=0.2, help="initial command timeout [s]")
     p.add_argument("--object-pct", type=float, default=None, help="object between the fingers [%%]")
@@ -352,6 +355,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--mismatch", choices=["JointCommand", "EndEffectorCommand", "EndEffectorState",
                                           "AssemblyState"], help="give this type a wrong MD5 sum")
     args = p.parse_args(argv)
+    if not args.world and (not isinstance(args.neutral_q_rad, list) or len(args.neutral_q_rad) != len(topics.JOINTS)):
+        p.error(f"--neutral-q-rad: a JSON list of {len(topics.JOINTS)} angles is needed without --world")
     if not rosgraph.is_master_online():
         print(f"sim_baxter: no ROS master at {rosgraph.get_master_uri()}", file=sys.stderr)
         return 3

@@ -22,6 +22,11 @@ pub struct CouplingGains {
 }
 
 impl CouplingGains {
+    /// The paper's gains, every layer's default (the live pipeline, the offline teleoperation,
+    /// the simulated pinch device): K_h = 2000 N/m, B_h = 0.3 N·s/m, |F| ≤ 10 N. Not yet checked
+    /// against a device: pass them through [`CouplingGains::new`].
+    pub const PAPER: CouplingGains = CouplingGains { k_h_n_per_m: 2000.0, b_h_n_s_per_m: 0.3, f_max_n: 10.0 };
+
     /// Checks the gains against the device: a sampled spring K_h with a damper B_h (velocity by
     /// backward difference) on a device of damping b at period T is passive iff
     /// b > K_h·T/2 + |B_h| (Colgate and Schenkel, 1997). Gains that fail are refused.

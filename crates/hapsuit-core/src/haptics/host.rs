@@ -91,7 +91,7 @@ mod tests {
     fn host(method: CouplingMethod) -> HostCoupling {
         let port = DevicePort { damping_n_s_per_m: 5.0, period_s: 0.001 };
         let map = FingerGripperMap::new(0.01, 0.09, 0.0, 0.1).unwrap();
-        let paper = CouplingGains { k_h_n_per_m: 2000.0, b_h_n_s_per_m: 0.3, f_max_n: 10.0 };
+        let paper = CouplingGains::PAPER;
         HostCoupling::new(method, map, paper, ForceReflection::new(ReflectParams::default(), port).unwrap())
     }
 

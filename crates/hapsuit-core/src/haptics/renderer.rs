@@ -19,6 +19,9 @@ pub struct HapticParams {
 }
 
 impl HapticParams {
+    /// The default gain ramp at start [s].
+    pub const DEFAULT_RAMP_TIME_S: f64 = 0.5;
+
     pub fn new(gains: CouplingGains, period_s: f64, ramp_time_s: f64, map: FingerGripperMap) -> Result<Self, HapticsError> {
         require(period_s > 0.0, "period_s", "> 0", period_s)?;
         require(ramp_time_s >= 0.0, "ramp_time_s", "≥ 0", ramp_time_s)?;
