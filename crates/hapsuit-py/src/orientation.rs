@@ -253,7 +253,7 @@ impl PyOrientationFilter {
             f.set_item("hard_iron_relearnings", h.hard_iron_relearnings)?;
             f.set_item("last_at_rest", h.last_at_rest)?;
             f.set_item("last_acc_saturated", h.last_acc_saturated)?;
-            f.set_item("last_mag_rejected", h.last_mag_rejected)?;
+            f.set_item("last_mag_disturbed", h.last_mag_disturbed)?;
             f.set_item("hard_iron_relearning", h.hard_iron_relearning)?;
             f.set_item("hard_iron_offset_ut", h.hard_iron_offset_ut.map(|o| o.to_vec()))?;
             f.set_item("field_strength_ut", h.field_strength_ut)?;

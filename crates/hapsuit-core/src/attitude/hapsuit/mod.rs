@@ -60,10 +60,11 @@ pub struct HapsuitDiagnostics {
     pub mag_used: u64,
     /// Times a lasting disturbance started relearning the hard-iron offset.
     pub hard_iron_relearnings: u64,
-    /// The last sample: at rest / accelerometer saturated / magnetometer rejected.
+    /// The last sample: at rest / accelerometer saturated / magnetometer disturbed (as
+    /// `mag_disturbed` counts; `Diagnostics::mag_rejected` counts readings without a direction).
     pub last_at_rest: bool,
     pub last_acc_saturated: bool,
-    pub last_mag_rejected: bool,
+    pub last_mag_disturbed: bool,
     /// Recovering after a rotation that was not known (`HapsuitParams::recovery_enabled`).
     pub recovering: bool,
     /// The hard-iron calibration is relearning (a change was detected and is being learned).
@@ -221,7 +222,7 @@ impl OrientationEstimator for HapsuitFilter {
             self.update_q_earth_inertial();
         }
 
-        let (mut mag_used, mut mag_rejected) = (false, false);
+        let (mut mag_used, mut mag_disturbed) = (false, false);
         self.since_mag_s += dt_s;
         if let (Some(mag_ut), true) = (mag_ut, p.mag_enabled) {
             if self.since_mag_s >= CORRECTION_PERIOD_S || self.counts.mag_used + self.counts.mag_disturbed == 0 {
@@ -237,8 +238,8 @@ impl OrientationEstimator for HapsuitFilter {
                 if !was_learned && self.hard_iron.learned() {
                     self.heading.restart();
                 }
-                mag_rejected = disturbed && p.mag_rejection_enabled;
-                if !mag_rejected {
+                mag_disturbed = disturbed && p.mag_rejection_enabled;
+                if !mag_disturbed {
                     let mag_tilt_ut = self.inclination.q_tilt_inertial() * mag_inertial_ut;
                     let error_rad = self.heading.update(&mag_tilt_ut, dt_mag_s, self.recovering);
                     self.update_q_earth_inertial();
@@ -254,12 +255,12 @@ impl OrientationEstimator for HapsuitFilter {
         let c = &mut self.counts;
         c.rest_samples += u64::from(at_rest);
         c.acc_saturated += u64::from(acc_saturated);
-        c.mag_disturbed += u64::from(mag_rejected);
+        c.mag_disturbed += u64::from(mag_disturbed);
         c.mag_used += u64::from(mag_used);
         c.hard_iron_relearnings += u64::from(self.hard_iron.relearning() && !c.hard_iron_relearning);
         c.last_at_rest = at_rest;
         c.last_acc_saturated = acc_saturated;
-        c.last_mag_rejected = mag_rejected;
+        c.last_mag_disturbed = mag_disturbed;
         c.recovering = self.recovering;
         c.recovering_samples += u64::from(self.recovering);
         c.hard_iron_relearning = self.hard_iron.relearning();

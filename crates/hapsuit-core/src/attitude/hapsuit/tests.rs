@@ -105,7 +105,7 @@ fn a_brief_field_disturbance_is_rejected_and_flagged() {
     run(&mut f, UnitQuaternion::identity(), 25.0, 100.0, still, Vector3::zeros(), offset, |t, f, q| {
         let d = hapsuit(f);
         if disturbed(t) {
-            assert!(d.last_mag_rejected, "not rejected at {t} s");
+            assert!(d.last_mag_disturbed, "not rejected at {t} s");
             flagged += 1;
         }
         if t > 5.0 {
