@@ -1,7 +1,18 @@
-"""The ``hapsuit`` sub-commands, one module each."""
+"""The ``hapsuit`` sub-commands, one module each, printing through the one :data:`console`."""
+
+import sys
 
 from rich.console import Console
 from rich.markup import escape
+
+#: Off a terminal (a pipe, a log, a test's capture) the CLI's lines are this wide, so that report
+#: tables keep their columns whole; on a terminal, the terminal's width.
+OFF_TERMINAL_WIDTH = 160
+#: The CLI's console (stdout; it follows ``sys.stdout`` when that is replaced): every command
+#: prints through it, its errors with :func:`print_error`.
+console = Console(width=None if sys.stdout.isatty() else OFF_TERMINAL_WIDTH)
+#: Its twin on stderr, for a command whose errors go there (``hapsuit eval broad``).
+error_console = Console(stderr=True)
 
 
 def print_error(console: Console, message: str) -> None:

@@ -28,6 +28,7 @@ from rich.table import Table
 
 from hapsuit import _core
 from hapsuit.arms_io import write_json_atomic
+from hapsuit.commands import console
 from hapsuit.commands.eval_haptics import evaluate_recording, summary_line
 from hapsuit.commands.run import _status, summary
 from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
@@ -148,7 +149,6 @@ def why_not_placed(o: dict, final: dict, report: dict) -> str | None:
 
 
 def run(args) -> int:
-    console = Console()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     key = os.urandom(32)

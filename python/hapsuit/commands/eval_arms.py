@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 from pathlib import Path
 
 from hapsuit.commands import print_error
@@ -163,11 +162,9 @@ def run_sweep(args: argparse.Namespace, console) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rich.console import Console
+    from hapsuit.commands import console
     from rich.table import Table
 
-    # Off a terminal (a log, a pipe) rich would cut the table to 80 columns.
-    console = Console(width=None if sys.stdout.isatty() else 160)
     if args.sweep is not None:
         return run_sweep(args, console)
     if args.session is None or args.processed is None:

@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import os
-import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -190,13 +189,12 @@ def plot(result: Result, path: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rich.console import Console
+    from hapsuit.commands import console, error_console
 
-    # Piped output gets rich's 80 columns, too narrow for three filters side by side.
     try:
-        return evaluate_and_print(args, Console(width=None if sys.stdout.isatty() else 100))
+        return evaluate_and_print(args, console)
     except ValueError as e:
-        print_error(Console(stderr=True), f"hapsuit eval broad: {e}")
+        print_error(error_console, f"hapsuit eval broad: {e}")
         return 2
 
 

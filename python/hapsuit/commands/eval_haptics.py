@@ -111,8 +111,9 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rich.console import Console
     from rich.table import Table
+
+    from hapsuit.commands import console
 
     if not args.recording.is_file():
         print(f"hapsuit eval haptics: {args.recording}: no such recording", file=sys.stderr)
@@ -150,7 +151,7 @@ def run(args: argparse.Namespace) -> int:
     for label, key, fmt in rows:
         limit = LIMITS.get(key)
         table.add_row(label, *(fmt.format(r[key]) for r in results.values()), "" if limit is None else f"≤ {limit}")
-    Console().print(table)
+    console.print(table)
     if args.plot:
         plot(sides, args.plot)
     if args.json:

@@ -25,7 +25,7 @@ from pathlib import Path
 
 from rich.console import Console
 
-from hapsuit.commands import print_error
+from hapsuit.commands import console, print_error
 from hapsuit import _core
 from hapsuit.arms_io import write_folder_atomic
 
@@ -52,8 +52,6 @@ def _session(args, console: Console) -> None:
 
 def run(args) -> int:
     from hapsuit.export.motion import read_motion
-
-    console = Console()
     if not (args.session or args.bvh or args.opensim):
         console.print("[red]hapsuit export: give at least one format: --session DIR, --bvh FILE, --opensim DIR[/red]")
         return 2

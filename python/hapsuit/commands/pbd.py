@@ -26,7 +26,7 @@ from pathlib import Path
 
 from rich.console import Console
 
-from hapsuit.commands import print_error
+from hapsuit.commands import console, print_error
 from hapsuit.commands.teleop import _objects
 from hapsuit.pbd import DEMO_SOURCES
 
@@ -190,7 +190,6 @@ def _evaluate(args, console: Console) -> int:
 
 
 def run(args) -> int:
-    console = Console()
     steps = {"extract": _extract, "learn": _learn, "run": _run, "demonstrate": _demonstrate, "evaluate": _evaluate}
     try:
         return steps[args.pbd](args, console)

@@ -4,7 +4,6 @@ angles at a fixed rate) and ``calibration.json`` (heading, mountings, residuals 
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from hapsuit.commands import print_error
@@ -34,11 +33,9 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rich.console import Console
+    from hapsuit.commands import console
     from rich.table import Table
 
-    # Off a terminal (a log, a pipe) rich would cut the table to 80 columns.
-    console = Console(width=None if sys.stdout.isatty() else 160)
     if args.recalibrate_n and args.calibration is None:
         console.print("[red]hapsuit process: --recalibrate-n needs --calibration FILE[/red]")
         return 2

@@ -13,15 +13,13 @@ The datagrams are authenticated again, so the suit's key is needed (``--suit``/`
 from __future__ import annotations
 
 import json
-import sys
 import tempfile
 from pathlib import Path
 
-from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
-from hapsuit.commands import print_error
+from hapsuit.commands import console, print_error
 from hapsuit import _core
 from hapsuit.commands.run import _key
 
@@ -59,8 +57,6 @@ def _table(r: dict) -> Table:
 
 
 def run(args) -> int:
-    # Off a terminal (a log, a pipe) rich would cut the table to 80 columns.
-    console = Console(width=None if sys.stdout.isatty() else 120)
     try:
         key = _key(args)
         with Progress(console=console, transient=True) as bar:

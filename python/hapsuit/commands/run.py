@@ -17,6 +17,7 @@ from rich.progress import Progress
 from rich.table import Table
 
 from hapsuit import _core, live_out, pairing
+from hapsuit.commands import console
 from hapsuit.commands.teleop import _objects
 from hapsuit.ros import topics
 from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
@@ -127,7 +128,6 @@ def summary(s: dict, console: Console) -> None:
 
 
 def run(args) -> int:
-    console = Console()
     if args.robot == "sim":
         return _run(args, console, None)
     if args.robot == "mujoco":

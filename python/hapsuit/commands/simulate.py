@@ -23,11 +23,10 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rich.console import Console
+    from hapsuit.commands import console
 
     if not args.duration_s > 0:
         raise SystemExit(f"hapsuit simulate: --duration-s must be positive, got {args.duration_s}")
-    console = Console()
     with console.status(f"simulating {args.scenario} (seed {args.seed})"):
         saturated = arms.simulate(args.out, args.scenario, args.seed, args.duration_s, args.device)
     clipped = sum(saturated.values())

@@ -35,9 +35,7 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rich.console import Console
-
-    console = Console()
+    from hapsuit.commands import console
     try:
         subjects = parse_subjects(args.subjects)
     except ValueError as e:

@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     if args.render:
         # MuJoCo picks its OpenGL back end when first imported: headless, EGL (OSMesa is absent here).
         os.environ.setdefault("MUJOCO_GL", "egl")
-    from rich.console import Console
+    from hapsuit.commands import console
     from rich.table import Table
 
     from hapsuit.study.study import run_study, summary
@@ -46,7 +46,6 @@ def run(args: argparse.Namespace) -> int:
     if args.trials < 1:
         print("hapsuit study: --trials must be at least 1", file=sys.stderr)
         return 2
-    console = Console()
     if args.record:
         args.record.mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()

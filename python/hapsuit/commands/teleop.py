@@ -3,11 +3,11 @@ through the mapping, CLIK, the robot and the haptic loop; print the tracking and
 
 from __future__ import annotations
 
-from rich.console import Console
 from rich.markup import escape
 from rich.progress import Progress
 from rich.table import Table
 
+from hapsuit.commands import console
 from hapsuit.robots.sim import SIM_BAXTER_DEFAULTS, SimRobot
 from hapsuit.teleop import HAPTIC_DEFAULTS, HapticSettings, plot_tracking, run_teleop
 from hapsuit.teleop_session import read_teleop_session
@@ -27,7 +27,6 @@ def _objects(spec: str | None) -> list[tuple[str, float, float]]:
 
 
 def run(args) -> int:
-    console = Console()
     try:
         session = read_teleop_session(args.session, args.arms)
         robot = SimRobot(servo_lag_s=args.servo_lag)
