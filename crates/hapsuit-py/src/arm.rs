@@ -3,7 +3,7 @@
 //! caller owns the files and writes them atomically); calibrations as plain dicts.
 
 use hapsuit_core::arm::calibration::Calibration;
-use hapsuit_core::arm::evaluation::compare;
+use hapsuit_core::arm::evaluation::{compare, error_stats as core_error_stats};
 use hapsuit_core::arm::functional::{ArmVectors, GeometryMethod, GirdleModel};
 use hapsuit_core::arm::girdle::GirdleRhythm;
 use hapsuit_core::arm::process::{process_session, CalibrationSource, ProcessParams};
@@ -271,6 +271,24 @@ fn evaluate_arms<'py>(py: Python<'py>, estimate_csv: &[u8], reference_csv: &[u8]
         .collect()
 }
 
+/// The summary of an error series (`hapsuit_core::arm::evaluation::error_stats`, the figures
+/// `evaluate_arms` gives): a dict of samples, rms, median, p95 (nearest rank) and max in the
+/// errors' unit, or None for no errors.
+#[pyfunction]
+fn error_stats<'py>(py: Python<'py>, errors: Vec<f64>) -> PyResult<Option<Bound<'py, PyDict>>> {
+    core_error_stats(&errors)
+        .map(|s| {
+            let d = PyDict::new(py);
+            d.set_item("samples", s.samples)?;
+            d.set_item("rms", s.rms)?;
+            d.set_item("median", s.median)?;
+            d.set_item("p95", s.p95)?;
+            d.set_item("max", s.max)?;
+            Ok(d)
+        })
+        .transpose()
+}
+
 /// The phases of a `session.toml` text: [(name, start_us, end_us)], checked as processing does.
 #[pyfunction]
 fn session_phases(session_toml: &str) -> PyResult<Vec<(String, i64, i64)>> {
@@ -309,6 +327,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_session, m)?)?;
     m.add_function(wrap_pyfunction!(process, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_arms, m)?)?;
+    m.add_function(wrap_pyfunction!(error_stats, m)?)?;
     m.add_function(wrap_pyfunction!(session_phases, m)?)?;
     m.add_function(wrap_pyfunction!(arm_forward_kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(arm_joint_angles, m)?)?;

@@ -83,11 +83,11 @@ def read_truth(path: Path) -> dict[str, np.ndarray]:
 
 
 def _stats_mm(err_m: np.ndarray) -> dict:
-    if err_m.size == 0:
+    """The core's error summary (``_core.error_stats``, as ``hapsuit eval arms`` gives it) in mm."""
+    s = _core.error_stats((np.asarray(err_m, dtype=float) * 1e3).tolist())
+    if s is None:
         return {"samples": 0}
-    mm = err_m * 1e3
-    return {"samples": int(mm.size), "median_mm": float(np.median(mm)), "p95_mm": float(np.percentile(mm, 95)),
-            "max_mm": float(mm.max()), "rms_mm": float(np.sqrt(np.mean(mm ** 2)))}
+    return {"samples": s["samples"], "median_mm": s["median"], "p95_mm": s["p95"], "max_mm": s["max"], "rms_mm": s["rms"]}
 
 
 def tracking_error(samples: list[dict], truth: dict[str, np.ndarray], report: dict) -> dict:

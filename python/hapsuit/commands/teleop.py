@@ -7,6 +7,7 @@ from rich.markup import escape
 from rich.progress import Progress
 from rich.table import Table
 
+from hapsuit import _core
 from hapsuit.commands import console
 from hapsuit.robots.sim import SIM_BAXTER_DEFAULTS, SimRobot
 from hapsuit.teleop import HAPTIC_DEFAULTS, HapticSettings, plot_tracking, run_teleop
@@ -46,9 +47,9 @@ def run(args) -> int:
                 "limit hits", "rate-limited", "bounded"):
         table.add_column(escape(col), justify="right")
     for side, log in result.arms.items():
-        err = log.tracking_error_m() * 1000
+        err_mm = _core.error_stats((log.tracking_error_m() * 1000).tolist())  # the core's summary, as eval arms'
         finger = max((abs(f) for f in log.finger_force_n), default=0.0)
-        table.add_row(side, f"{(err ** 2).mean() ** 0.5:.1f}", f"{err.max():.1f}", f"{max(log.grip_force_n):.1f}",
+        table.add_row(side, f"{err_mm['rms']:.1f}", f"{err_mm['max']:.1f}", f"{max(log.grip_force_n):.1f}",
                       f"{finger:.2f}" if log.finger_force_n else "-", str(log.limit_hits), str(log.rate_limited), str(log.bounded))
     console.print(table)
     console.print(f"safety filter shortened {result.safety_shortened} steps; {result.clamped_commands} commands clamped to joint limits")

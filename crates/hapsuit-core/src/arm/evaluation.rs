@@ -26,6 +26,35 @@ pub struct ArmAccuracy {
     pub trace: Vec<(i64, [f64; 3], [f64; 3])>,
 }
 
+/// The summary of an error series (any unit): RMS, median, 95th percentile and maximum; the
+/// percentiles by nearest rank, the sorted value at index round(q·(n − 1)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErrorStats {
+    pub samples: usize,
+    pub rms: f64,
+    pub median: f64,
+    pub p95: f64,
+    pub max: f64,
+}
+
+/// [`ErrorStats`] of `errors`, None when there are none.
+pub fn error_stats(errors: &[f64]) -> Option<ErrorStats> {
+    let n = errors.len();
+    if n == 0 {
+        return None;
+    }
+    let mut sorted = errors.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let rank = |q: f64| sorted[((q * (n - 1) as f64).round() as usize).min(n - 1)];
+    Some(ErrorStats {
+        samples: n,
+        rms: (errors.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt(),
+        median: rank(0.5),
+        p95: rank(0.95),
+        max: sorted[n - 1],
+    })
+}
+
 /// The reference row interpolated to `t_us` from the rows of one side sorted by time.
 fn interpolate(reference: &[ArmRow], t_us: i64) -> Option<ArmRow> {
     let i = reference.partition_point(|r| r.t_us <= t_us);
@@ -71,20 +100,13 @@ pub fn compare(estimate: &[ArmRow], reference: &[ArmRow], start_us: i64, end_us:
                 }
             }
         }
-        if errs.is_empty() {
-            continue;
-        }
-        let n = errs.len();
-        let rms = (errs.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt();
-        let mut sorted = errs.clone();
-        sorted.sort_by(f64::total_cmp);
-        let p95 = sorted[((0.95 * (n - 1) as f64).round() as usize).min(n - 1)];
+        let Some(stats) = error_stats(&errs) else { continue };
         out.push(ArmAccuracy {
             side,
-            samples: n,
-            wrist_rms_m: rms,
-            wrist_p95_m: p95,
-            wrist_max_m: sorted[n - 1],
+            samples: stats.samples,
+            wrist_rms_m: stats.rms,
+            wrist_p95_m: stats.p95,
+            wrist_max_m: stats.max,
             joint_rmse_rad: sq.map(|s| if n_joint > 0 { (s / n_joint as f64).sqrt() } else { f64::NAN }),
             joint_samples: n_joint,
             trace,
@@ -116,5 +138,17 @@ mod tests {
         let d = 2.0 * std::f64::consts::PI - 6.2;
         assert!((a.joint_rmse_rad[0] - (d * d / 2.0).sqrt()).abs() < 1e-9);
         assert!(compare(&[e1], &reference, 50, 100).is_empty());
+    }
+
+    #[test]
+    fn error_stats_by_nearest_rank() {
+        assert_eq!(error_stats(&[]), None);
+        // 21 values 0..20 shuffled: ranks 10 and 19 (round(0.95·20) = 19).
+        let errs: Vec<f64> = (0..21).map(|i| ((i * 8) % 21) as f64).collect();
+        let s = error_stats(&errs).unwrap();
+        assert_eq!((s.samples, s.median, s.p95, s.max), (21, 10.0, 19.0, 20.0));
+        assert!((s.rms - (errs.iter().map(|e| e * e).sum::<f64>() / 21.0).sqrt()).abs() < 1e-12);
+        let one = error_stats(&[3.0]).unwrap();
+        assert_eq!((one.median, one.p95, one.max, one.rms), (3.0, 3.0, 3.0, 3.0));
     }
 }
