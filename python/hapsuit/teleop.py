@@ -16,7 +16,7 @@ import numpy as np
 from hapsuit import _core
 from hapsuit.robot import baxter_urdf_path, read_urdf
 from hapsuit.robots.sim import SimRobot
-from hapsuit.teleop_session import TeleopSession
+from hapsuit.processed_session import ProcessedSession
 
 ROBOT_RATE_HZ = 100.0
 HAPTIC_TICKS_PER_ROBOT_TICK = 10  # 1 kHz
@@ -69,7 +69,7 @@ def _interp_q(t_us: np.ndarray, track_t: np.ndarray, values: np.ndarray) -> np.n
     return np.stack([np.interp(t_us, track_t, values[:, k]) for k in range(values.shape[1])], axis=1)
 
 
-def run_teleop(session: TeleopSession, robot: SimRobot, method: str = "damped",
+def run_teleop(session: ProcessedSession, robot: SimRobot, method: str = "damped",
                haptics: HapticSettings = HapticSettings(), scale: float | None = None,
                progress=None) -> TeleopResult:
     """Replays ``session`` on ``robot``. ``scale`` overrides the mapping's reach-matching scale

@@ -10,7 +10,7 @@ from hapsuit import _core
 from hapsuit.cli import main
 from hapsuit.robots.sim import SimRobot
 from hapsuit.teleop import run_teleop
-from hapsuit.teleop_session import read_teleop_session
+from hapsuit.processed_session import read_processed_session
 
 LENGTHS = (0.30, 0.26, 0.18)
 PERIOD_S = 4.0
@@ -57,7 +57,7 @@ def circle(tmp_path_factory):
 
 
 def test_the_robot_draws_the_circle_scaled(circle):
-    session = read_teleop_session(circle)
+    session = read_processed_session(circle)
     result = run_teleop(session, SimRobot())
     left = result.arms["left"]
     target, tip = np.array(left.target_m), np.array(left.tip_m)
@@ -105,14 +105,14 @@ def test_bad_rows_are_named(tmp_path):
     rows[3] = rows[3].replace(rows[3].split(",")[5], "abc", 1)
     (folder / "arms.csv").write_text("\n".join(rows) + "\n")
     with pytest.raises(ValueError, match=r"arms.csv.*line 4.*q1.*abc"):
-        read_teleop_session(folder)
+        read_processed_session(folder)
     (folder / "arms.csv").write_text("t_us,side,wx\n")
     with pytest.raises(ValueError, match="wy.*missing from the header"):
-        read_teleop_session(folder)
+        read_processed_session(folder)
     write_circle_session(folder, seconds=0.2)
     (folder / "pinch.csv").write_text("t_us,side,x_f\n0,left,-0.01\n")
     with pytest.raises(ValueError, match=r"pinch.csv, line 2, field x_f: a finger distance cannot be negative"):
-        read_teleop_session(folder)
+        read_processed_session(folder)
 
 
 def test_sim_backend_holds_and_clamps():

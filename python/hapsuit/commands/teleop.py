@@ -11,7 +11,7 @@ from hapsuit import _core
 from hapsuit.commands import console
 from hapsuit.robots.sim import SIM_BAXTER_DEFAULTS, SimRobot
 from hapsuit.teleop import HAPTIC_DEFAULTS, HapticSettings, plot_tracking, run_teleop
-from hapsuit.teleop_session import read_teleop_session
+from hapsuit.processed_session import read_processed_session
 
 
 def _objects(spec: str | None) -> list[tuple[str, float, float]]:
@@ -29,7 +29,7 @@ def _objects(spec: str | None) -> list[tuple[str, float, float]]:
 
 def run(args) -> int:
     try:
-        session = read_teleop_session(args.session, args.arms)
+        session = read_processed_session(args.session, args.arms)
         robot = SimRobot(servo_lag_s=args.servo_lag)
         for name, x, y in _objects(args.objects):
             robot.add_object(name, x, y)

@@ -9,7 +9,7 @@ import numpy as np
 
 from hapsuit import _core
 from hapsuit.robot import RobotModel, baxter_urdf_path
-from hapsuit.teleop_session import Subject  # the operator's lengths, as sessions give them
+from hapsuit.processed_session import Subject  # the operator's lengths, as sessions give them
 
 #: The Baxter links whose origins the dashboard reports (each arm), drawn and checked by the tests.
 BAXTER_LINKS = ("upper_shoulder", "lower_shoulder", "upper_elbow", "lower_elbow", "upper_forearm",

@@ -27,7 +27,7 @@ from scipy.spatial.transform import Rotation
 from hapsuit import _core
 from hapsuit.arms_io import write_text_atomic
 from hapsuit.export.motion import Motion, hold, rotation_wxyz
-from hapsuit.teleop_session import Subject
+from hapsuit.processed_session import Subject
 
 #: BVH axes from the torso frame (x forward, y left, z up → Z, X, Y); the same from the earth's NWU.
 M_BVH_TORSO = Rotation.from_matrix([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])

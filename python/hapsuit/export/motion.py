@@ -20,7 +20,7 @@ from scipy.spatial.transform import Rotation
 
 from hapsuit import _core
 from hapsuit.recording import is_recording, read_messages
-from hapsuit.teleop_session import SIDES, Subject, read_arms_csv
+from hapsuit.processed_session import SIDES, Subject, read_arms_csv
 
 #: SPEC.md's segments, in the order of the pipeline's sensors.
 SEGMENTS = ("torso", "left_upperarm", "left_forearm", "left_hand", "right_upperarm", "right_forearm", "right_hand")

@@ -36,7 +36,7 @@ from hapsuit.export.motion import SIDES
 from hapsuit.live_out import LiveOutputError
 from hapsuit.robot import RobotModel, baxter_urdf_path, read_urdf
 from hapsuit.ros.live import suit_snapshot
-from hapsuit.teleop_session import Subject
+from hapsuit.processed_session import Subject
 
 ROBOT_DESCRIPTION_EVERY_US = 1_000_000
 GRIPPER_JOINT = "gripper"

@@ -1,6 +1,7 @@
-"""Reading what teleoperation replays from a session folder: the subject's lengths and task phase
-(``session.toml``) and the arm poses (``arms.csv``), both by the core's session readers, and the
-finger distances (``pinch.csv``). Errors name the file, the line and the field."""
+"""A processed session folder, as the offline teleoperation, the exports and the dashboard read
+it: the subject's lengths and task phase (``session.toml``) and the arm poses (``arms.csv``), both
+by the core's session readers, and the finger distances (``pinch.csv``). Errors name the file, the
+line and the field."""
 
 from __future__ import annotations
 
@@ -35,7 +36,7 @@ class ArmTrack:
 
 
 @dataclass
-class TeleopSession:
+class ProcessedSession:
     folder: Path
     subject: Subject
     arms: dict[str, ArmTrack]
@@ -96,7 +97,7 @@ def read_pinch_csv(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     return out
 
 
-def read_teleop_session(folder: str | Path, arms_path: str | Path | None = None) -> TeleopSession:
+def read_processed_session(folder: str | Path, arms_path: str | Path | None = None) -> ProcessedSession:
     """The session ``folder`` (session.toml, optional pinch.csv) with the arm poses of
     ``arms_path`` (default ``folder/arms.csv``; `hapsuit process`'s output or a simulator's
     truth.csv, which has the same columns)."""
@@ -112,4 +113,4 @@ def read_teleop_session(folder: str | Path, arms_path: str | Path | None = None)
         raise FileNotFoundError(f"{arms_path}: missing (run `hapsuit process` on the session first, or pass --arms)")
     pinch_path = folder / "pinch.csv"
     pinch = read_pinch_csv(pinch_path) if pinch_path.is_file() else {}
-    return TeleopSession(folder, Subject(**subject), read_arms_csv(arms_path), pinch, task)
+    return ProcessedSession(folder, Subject(**subject), read_arms_csv(arms_path), pinch, task)
