@@ -5,6 +5,8 @@
 use hapsuit_core::haptics::{coupling_force, push_force, CouplingGains};
 use serde_json::{json, Value};
 
+mod vectors_file;
+
 const PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../spec/vectors/haptic_coupling.json");
 
 /// (k_h, b_h, f_max, gain_scale, x_f, v_f, x_g, v_g): hand-picked corners first (saturation both
@@ -76,14 +78,7 @@ fn document() -> Value {
 #[test]
 fn committed_vectors_are_what_the_core_computes() {
     let doc = document();
-    if std::env::var_os("HAPSUIT_REGENERATE_VECTORS").is_some() {
-        let tmp = format!("{PATH}.tmp");
-        std::fs::write(&tmp, serde_json::to_string_pretty(&doc).unwrap() + "\n").unwrap();
-        std::fs::rename(&tmp, PATH).unwrap();
-    }
-    let text = std::fs::read_to_string(PATH).unwrap_or_else(|e| panic!("{PATH}: {e} (regenerate: see this file's header)"));
-    let committed: Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{PATH}: {e}"));
-    assert_eq!(committed, doc, "{PATH} differs from the core's law (regenerate: see this file's header)");
+    vectors_file::check_committed(PATH, &doc, "see this file's header");
     let cases = doc["cases"].as_array().unwrap();
     assert!(cases.len() >= 20);
     let forces: Vec<f64> = cases.iter().map(|c| c["force_n"].as_f64().unwrap()).collect();

@@ -7,6 +7,8 @@
 use hapsuit_core::robot::JointLimits;
 use serde_json::{json, Value};
 
+mod vectors_file;
+
 const PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../spec/vectors/joint_limit_step.json");
 
 /// (note, lower, upper, velocity, q, goal, dt, speed): every branch (goal reached, step capped
@@ -47,15 +49,8 @@ fn document() -> Value {
 #[test]
 fn committed_vectors_are_what_the_core_computes() {
     let doc = document();
-    if std::env::var_os("HAPSUIT_REGENERATE_VECTORS").is_some() {
-        let tmp = format!("{PATH}.tmp");
-        std::fs::write(&tmp, serde_json::to_string_pretty(&doc).unwrap() + "\n").unwrap();
-        std::fs::rename(&tmp, PATH).unwrap();
-    }
-    let text = std::fs::read_to_string(PATH).unwrap_or_else(|e| panic!("{PATH}: {e} (regenerate: see this file's header)"));
-    let committed: Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{PATH}: {e}"));
-    assert_eq!(committed, doc, "{PATH} differs from the core's step (regenerate: see this file's header)");
-    // The vectors cover both limits: a capped step lands exactly velocity × dt × speed away.
+    vectors_file::check_committed(PATH, &doc, "see this file's header");
+    // By hand: a capped step is velocity × dt away; a goal past the upper limit stops at it.
     let c = &doc["cases"][1];
     assert_eq!(c["q_next_rad"].as_f64().unwrap(), 0.015);
     assert!((doc["cases"][4]["q_next_rad"].as_f64().unwrap() - 1.047).abs() < 1e-12);

@@ -275,18 +275,8 @@ fn evaluate_arms<'py>(py: Python<'py>, estimate_csv: &[u8], reference_csv: &[u8]
 /// `evaluate_arms` gives): a dict of samples, rms, median, p95 (nearest rank) and max in the
 /// errors' unit, or None for no errors.
 #[pyfunction]
-fn error_stats<'py>(py: Python<'py>, errors: Vec<f64>) -> PyResult<Option<Bound<'py, PyDict>>> {
-    core_error_stats(&errors)
-        .map(|s| {
-            let d = PyDict::new(py);
-            d.set_item("samples", s.samples)?;
-            d.set_item("rms", s.rms)?;
-            d.set_item("median", s.median)?;
-            d.set_item("p95", s.p95)?;
-            d.set_item("max", s.max)?;
-            Ok(d)
-        })
-        .transpose()
+fn error_stats<'py>(py: Python<'py>, errors: Vec<f64>) -> PyResult<Option<Bound<'py, PyAny>>> {
+    core_error_stats(&errors).map(|s| to_py(py, &s)).transpose()
 }
 
 /// The phases of a `session.toml` text: [(name, start_us, end_us)], checked as processing does.

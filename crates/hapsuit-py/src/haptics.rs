@@ -1,6 +1,8 @@
 //! `hapsuit._core` haptics bindings: the coupling law, the passivity check, a simulated pinch
 //! device with its 1 kHz loop, and the haptic evaluation of a run's samples.
 
+use std::collections::BTreeMap;
+
 use hapsuit_core::haptics::{coupling_force, evaluate, CouplingGains, DevicePort, EvalParams, FingerGripperMap, HapticParams, HapticRenderer, HapticTrace};
 use hapsuit_sim::pinch::{PinchParams, SimPinch};
 use hapsuit_sim::pinch_station::PinchStation;
@@ -8,6 +10,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::convert::to_py;
 use crate::errors::value_error;
 
 /// Eq. (17) with gain scale and saturation [N], positive pushing the fingers apart.
@@ -152,13 +155,15 @@ fn haptic_evaluate<'py>(
 
 /// The coupling's default gains and ramp (the paper's, `CouplingGains::PAPER`), the one source
 /// Python's `HapticSettings` and the commands' options read them from.
-fn haptic_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let (g, d) = (CouplingGains::PAPER, PyDict::new(py));
-    d.set_item("k_h_n_per_m", g.k_h_n_per_m)?;
-    d.set_item("b_h_n_s_per_m", g.b_h_n_s_per_m)?;
-    d.set_item("f_max_n", g.f_max_n)?;
-    d.set_item("ramp_time_s", HapticParams::DEFAULT_RAMP_TIME_S)?;
-    Ok(d)
+fn haptic_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    let g = CouplingGains::PAPER;
+    let d = BTreeMap::from([
+        ("k_h_n_per_m", g.k_h_n_per_m),
+        ("b_h_n_s_per_m", g.b_h_n_s_per_m),
+        ("f_max_n", g.f_max_n),
+        ("ramp_time_s", HapticParams::DEFAULT_RAMP_TIME_S),
+    ]);
+    to_py(py, &d)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -1,6 +1,8 @@
 //! `hapsuit._core` simulated Baxter: arms, grippers, objects (wrapped by
 //! `hapsuit.robots.sim.SimRobot`, the RobotBackend).
 
+use std::collections::BTreeMap;
+
 use hapsuit_sim::gripper::GripperParams;
 use hapsuit_sim::objects::{pick_and_place_success, SimObject};
 use hapsuit_sim::robot_world::{SimBaxter, SimBaxterParams};
@@ -10,6 +12,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::convert::to_py;
 use crate::errors::value_error;
 use crate::robot::{joints_from_py, pose_to_py};
 
@@ -173,16 +176,17 @@ fn pick_and_place_succeeded(start_m: [f64; 3], end_m: [f64; 3], target_m: [f64; 
 
 /// The simulated Baxter's defaults (`SimBaxterParams::default()`), the one source Python's
 /// `SimRobot` and the commands' options read them from.
-fn sim_baxter_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+fn sim_baxter_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
     let (p, g) = (SimBaxterParams::default(), GripperParams::default());
-    let d = PyDict::new(py);
-    d.set_item("servo_lag_s", p.servo_lag_s)?;
-    d.set_item("table_z_m", p.table_z_m)?;
-    d.set_item("max_step_s", p.max_step_s)?;
-    d.set_item("gripper_speed_m_s", g.speed_m_s)?;
-    d.set_item("gripper_max_force_n", g.max_force_n)?;
-    d.set_item("gripper_max_opening_m", g.max_opening_m)?;
-    Ok(d)
+    let d = BTreeMap::from([
+        ("servo_lag_s", p.servo_lag_s),
+        ("table_z_m", p.table_z_m),
+        ("max_step_s", p.max_step_s),
+        ("gripper_speed_m_s", g.speed_m_s),
+        ("gripper_max_force_n", g.max_force_n),
+        ("gripper_max_opening_m", g.max_opening_m),
+    ]);
+    to_py(py, &d)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -28,7 +28,7 @@ pub struct ArmAccuracy {
 
 /// The summary of an error series (any unit): RMS, median, 95th percentile and maximum; the
 /// percentiles by nearest rank, the sorted value at index round(q·(n − 1)).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct ErrorStats {
     pub samples: usize,
     pub rms: f64,
