@@ -11,6 +11,7 @@ pub mod subject;
 
 // --- the robot, grippers and objects ---
 pub mod gripper;
+pub mod gripper_percent;
 pub mod objects;
 pub mod pinch;
 pub mod pinch_station;

@@ -20,6 +20,9 @@ no endpoint state):
   fingers at 200 %/s; with ``--object-pct P`` an object between the fingers stops them at P %, and
   the grip force then rises with the commanded squeeze up to the holding force (EndEffectorState,
   ``--rate`` Hz); ``configure`` {"holding_force": 0..100, ...} sets that (100 % until configured).
+  That model is the core's ``hapsuit_sim::gripper_percent::PercentGripper``; ``hapsuit.ros.gripper_percent``
+  is its stdlib copy (this interpreter cannot load the core), tied to it by the shared vectors
+  ``spec/vectors/gripper_percent_step.json``.
 With ``--world SCENE.toml`` the arms, grippers and objects are instead the core's simulated Baxter
 (``hapsuit.robots.sim.SimRobot``: servo lag, velocity limits, grippers that stop on and squeeze
 the scene's objects, which they carry and put down); the speed ratio is then not modelled. It needs
@@ -53,12 +56,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Empty, Float64
 
 from . import node, topics
+from .gripper_percent import PercentGripper
 from .limits import parse_limits
 
 GRIPPER_ID = 65538  # the id Baxter's electric gripper reports
-GRIPPER_SPEED_PCT_S = 200.0
 CALIBRATION_S = 0.2
-SQUEEZE_FORCE_PCT_PER_PCT = 5.0  # force % per % the fingers are commanded past the object
 
 
 class SimArm:
@@ -93,14 +95,12 @@ class SimArm:
 
 
 class SimGripper:
+    """A gripper's ROS interface (calibration, commands, EndEffectorState) over its model in %."""
+
     def __init__(self, object_pct: float | None):
-        self.position = 100.0
-        self.target = 100.0
-        self.force = 0.0
+        self.model = PercentGripper(object_pct)
         self.calibrated = False
         self.t_calibrate: float | None = None
-        self.object_pct = object_pct
-        self.holding_pct = 100.0
         self.last_command = ""
 
     def on_command(self, cmd) -> None:
@@ -109,27 +109,22 @@ class SimGripper:
             self.t_calibrate = time.monotonic()
         elif cmd.command == "go" and self.calibrated:
             try:
-                self.target = float(json.loads(cmd.args or "{}")["position"])
+                self.model.go(float(json.loads(cmd.args or "{}")["position"]))
             except (ValueError, KeyError, TypeError):
                 return
-            self.target = min(max(self.target, 0.0), 100.0)
         elif cmd.command == "configure":
             try:
-                holding = float(json.loads(cmd.args or "{}")["holding_force"])
+                self.model.configure(float(json.loads(cmd.args or "{}")["holding_force"]))
             except (ValueError, KeyError, TypeError):
                 return
-            self.holding_pct = min(max(holding, 0.0), 100.0)
 
-    def step(self, dt_s: float) -> None:
+    def _calibrate(self) -> None:
         if self.t_calibrate is not None and time.monotonic() - self.t_calibrate > CALIBRATION_S:
             self.calibrated, self.t_calibrate = True, None
-        floor = self.object_pct if self.object_pct is not None else 0.0
-        goal = max(self.target, floor)
-        step = min(max(goal - self.position, -GRIPPER_SPEED_PCT_S * dt_s), GRIPPER_SPEED_PCT_S * dt_s)
-        self.position += step
-        on_object = self.object_pct is not None and self.position <= self.object_pct + 1e-6
-        squeeze = max(0.0, self.object_pct - self.target) if on_object else 0.0
-        self.force = min(self.holding_pct, SQUEEZE_FORCE_PCT_PER_PCT * squeeze)
+
+    def step(self, dt_s: float) -> None:
+        self._calibrate()
+        self.model.step(dt_s)
 
     def message(self):
         s = bmsg.EndEffectorState()
@@ -138,10 +133,10 @@ class SimGripper:
         s.enabled = 1
         s.calibrated = int(self.calibrated)
         s.ready = int(self.calibrated and self.t_calibrate is None)
-        s.moving = int(abs(self.position - max(self.target, self.object_pct or 0.0)) > 1e-3)
-        s.gripping = int(self.force > 0.0)
-        s.position = self.position
-        s.force = self.force
+        s.moving = int(self.model.moving())
+        s.gripping = int(self.model.force_pct > 0.0)
+        s.position = self.model.position_pct
+        s.force = self.model.force_pct
         s.command = self.last_command
         return s
 
@@ -190,16 +185,17 @@ class WorldGripper(SimGripper):
         self.stroke_m, self.max_force_n = stroke_m, max_force_n
 
     def step(self, dt_s: float) -> None:
-        if self.t_calibrate is not None and time.monotonic() - self.t_calibrate > CALIBRATION_S:
-            self.calibrated, self.t_calibrate = True, None
-        self.robot.command_gripper_holding(self.side, self.target / 100.0 * self.stroke_m,
-                                           self.holding_pct / 100.0 * self.max_force_n)
+        self._calibrate()
+        m = self.model
+        self.robot.command_gripper_holding(self.side, m.target_pct / 100.0 * self.stroke_m,
+                                           m.holding_force_pct / 100.0 * self.max_force_n)
 
     def after_advance(self) -> None:
         a = self.robot.read_state().arms[self.side]
-        self.position = min(max(a.gripper_opening_m / self.stroke_m * 100.0, 0.0), 100.0)
-        self.force = min(100.0, a.gripper_force_n / self.max_force_n * 100.0)
-        self.object_pct = self.position if self.force > 0.0 else None  # "moving" means not stopped on it
+        m = self.model
+        m.position_pct = min(max(a.gripper_opening_m / self.stroke_m * 100.0, 0.0), 100.0)
+        m.force_pct = min(100.0, a.gripper_force_n / self.max_force_n * 100.0)
+        m.object_pct = m.position_pct if m.force_pct > 0.0 else None  # "moving" means not stopped on it
 
 
 def event(name: str, **fields) -> None:
