@@ -10,9 +10,10 @@
 //! ~60 ns in a non-incremental one, which left the loop scalar (bench/rust/benches/attitude.rs).
 //!
 //! The arithmetic is [`PaperAttitude::update`](super::PaperAttitude::update)'s, operation for
-//! operation in its order, and the gradient is [`objective_gradient`] itself, so each lane equals
-//! the scalar filter fed the same samples (tests/paper_lanes.rs holds that within 1e-12 on BROAD
-//! and on synthetic streams with lanes of different Δt and missing magnetometer samples).
+//! operation in its order, and the gradient is [`objective_gradient`] itself; the one difference
+//! is a rounding in the rare steps without an accelerometer direction (see `step`). So each lane
+//! equals the scalar filter fed the same samples (tests/paper_lanes.rs holds that within 1e-12 on
+//! BROAD and on synthetic streams with lanes of different Δt and missing magnetometer samples).
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
@@ -129,8 +130,16 @@ impl<const N: usize> PaperLanes<N> {
     }
 }
 
-/// One lane's step, [`PaperAttitude::update`](super::PaperAttitude::update) without its branches:
-/// each case's quantity is computed and the case's is selected, which gives the same numbers.
+/// One lane's step, [`PaperAttitude::update`](super::PaperAttitude::update) without its branches.
+/// Where the scalar filter branches, the lane selects operands instead of results, so the
+/// divider and the square root run once per lane and step for what the scalar filter's cases
+/// need between them (they are the slowest instructions, four lanes' worth every few cycles):
+/// - the magnetometer's direction, or zero where there is none: the gradient's magnetometer
+///   terms are then exact zeros (h = 0, b = 0, f_b = 0), so one call gives
+///   `objective_gradient(q, a, None)` to the bit;
+/// - one renormalisation of w (eq. (6)), of b (the objective's minimum) or of the gyroscope's step
+///   alone (no accelerometer direction): x/‖x‖, where the scalar filter writes the last two as
+///   x·(1/‖x‖), which differs by at most a rounding in those rare steps.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn step(q: &Quaternion<f64>, gyr_rad_s: &Vector3<f64>, acc: &Vector3<f64>, mag: &Vector3<f64>, has_mag: bool, dt_s: f64, gamma: f64, half_omega_max_rad_s: f64) -> Quaternion<f64> {
@@ -138,10 +147,9 @@ fn step(q: &Quaternion<f64>, gyr_rad_s: &Vector3<f64>, acc: &Vector3<f64>, mag: 
     let q_omega_rate = pure_product(q, gyr_rad_s);
     let (a, acc_ok) = direction(acc);
     let (m, mag_ok) = direction(mag);
-    // Eqs. (3)–(5): the gradient with and without the magnetometer's terms.
-    let g_acc = objective_gradient(q, &a, None);
-    let g_mag = objective_gradient(q, &a, Some(&m));
-    let g = select(has_mag && mag_ok, g_mag, g_acc);
+    let m = if has_mag && mag_ok { m } else { Vector3::zeros() };
+    // Eqs. (3)–(5): the gradient, with the magnetometer's terms zero where it has no reading.
+    let g = objective_gradient(q, &a, Some(&m));
     let g_norm2 = g.norm_squared();
     // Eq. (6), as the scalar filter writes it (see paper.rs).
     let b = q + q_omega_rate * ((1.0 - gamma) * 0.5 * dt_s);
@@ -149,9 +157,12 @@ fn step(q: &Quaternion<f64>, gyr_rad_s: &Vector3<f64>, acc: &Vector3<f64>, mag: 
     let g_norm = g_norm2.sqrt();
     let w = b * g_norm - g * gamma_mu;
     let w_norm2 = g_norm2 * (b.norm_squared() + gamma_mu * gamma_mu) - g_norm * (2.0 * gamma_mu * b.dot(&g));
-    let corrected = select(g_norm2 > 0.0, w / w_norm2.sqrt(), unit(b));
-    // No accelerometer direction: the gyroscope's step alone.
-    select(acc_ok, corrected, unit(q + q_omega_rate * (0.5 * dt_s)))
+    // No accelerometer direction: the gyroscope's step alone; at the objective's minimum: b.
+    let plain = select(acc_ok, b, q + q_omega_rate * (0.5 * dt_s));
+    let corrected = acc_ok && g_norm2 > 0.0;
+    let x = select(corrected, w, plain);
+    let x_norm2 = if corrected { w_norm2 } else { plain.norm_squared() };
+    x / x_norm2.sqrt()
 }
 
 #[inline(always)]
@@ -165,10 +176,4 @@ fn select(c: bool, a: Quaternion<f64>, b: Quaternion<f64>) -> Quaternion<f64> {
 fn direction(v: &Vector3<f64>) -> (Vector3<f64>, bool) {
     let n2 = v.norm_squared();
     (v * (1.0 / n2.sqrt()), n2 > 0.0 && n2 < f64::INFINITY)
-}
-
-/// paper.rs's `unit`.
-#[inline(always)]
-fn unit(q: Quaternion<f64>) -> Quaternion<f64> {
-    q * (1.0 / q.norm())
 }
