@@ -5,6 +5,10 @@
 //! datagram entered the host, so time spent queued in the socket (the reader busy or descheduled)
 //! counts as the datagram's age. Where the kernel gives none, it is the time it was read.
 //!
+//! On Linux the endpoint reads the waiting datagrams in batches (`recvmmsg`, one system call for up
+//! to 32) and hands them out one at a time; each keeps its own kernel stamp, and its age is taken
+//! when it is handed out, so the time read ahead counts as queueing as before.
+//!
 //! Reading never blocks the caller: [`UdpEndpoint::try_recv`] returns at once, and
 //! [`UdpEndpoint::recv_timeout`] waits (through mio's poll, woken as soon as a datagram is there)
 //! at most a given real time.
@@ -75,6 +79,9 @@ pub struct UdpEndpoint {
     events: Events,
     clock: Clock,
     counters: UdpCounters,
+    /// Datagrams read ahead, handed out by `try_recv` one at a time.
+    #[cfg(target_os = "linux")]
+    batch: kernel_stamp::RecvBatch,
 }
 
 impl UdpEndpoint {
@@ -94,6 +101,8 @@ impl UdpEndpoint {
             events: Events::with_capacity(4),
             clock,
             counters: UdpCounters::default(),
+            #[cfg(target_os = "linux")]
+            batch: kernel_stamp::RecvBatch::default(),
         })
     }
 
@@ -108,11 +117,11 @@ impl UdpEndpoint {
     /// The next waiting datagram, if any, without waiting.
     pub fn try_recv(&mut self, buf: &mut [u8]) -> io::Result<Option<Arrival>> {
         #[cfg(target_os = "linux")]
-        let received = kernel_stamp::recv_from(&self.socket, buf);
+        let received = self.batch.recv_from(&self.socket, buf);
         #[cfg(not(target_os = "linux"))]
-        let received = self.socket.recv_from(buf).map(|(len, from)| (len, from, None));
+        let received = self.socket.recv_from(buf).map(|(len, from)| (len, len == buf.len(), from, None));
         match received {
-            Ok((len, from, age)) => {
+            Ok((len, maybe_truncated, from, age)) => {
                 let read_us = self.clock.now_us();
                 // The kernel's stamp is on the real-time clock: its age, on the pipeline clock,
                 // back from the read (a stepped clock does not move with real time: no age).
@@ -125,7 +134,7 @@ impl UdpEndpoint {
                     arrival_us: read_us - age_us.unwrap_or(0),
                     read_us,
                     kernel_stamped: age.is_some(),
-                    maybe_truncated: len == buf.len(),
+                    maybe_truncated,
                 }))
             }
             Err(e) if e.kind() == io::ErrorKind::WouldBlock => Ok(None),

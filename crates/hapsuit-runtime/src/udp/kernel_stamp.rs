@@ -1,5 +1,8 @@
 //! Linux's receive timestamps (`SO_TIMESTAMPNS`, socket(7)): the kernel stamps each datagram with
-//! the real-time clock when it enters the host; `recvmsg` returns the stamp beside the data.
+//! the real-time clock when it enters the host; `recvmmsg` returns the stamps beside the data.
+//! [`RecvBatch`] reads up to [`BATCH`] waiting datagrams, stamps included, in one `recvmmsg` call
+//! instead of one `recvmsg` each: under load (hundreds of boards) the receive path then pays one
+//! system call per batch.
 
 use std::io;
 use std::mem::{size_of, zeroed, MaybeUninit};
@@ -17,29 +20,90 @@ pub fn enable(socket: &impl AsRawFd) -> bool {
     }
 }
 
-/// One datagram into `buf`: its length, sender, and how long ago the kernel received it (None:
-/// no stamp came with it).
-pub fn recv_from(socket: &impl AsRawFd, buf: &mut [u8]) -> io::Result<(usize, SocketAddr, Option<Duration>)> {
-    let mut addr: libc::sockaddr_storage = unsafe { zeroed() };
-    let mut iov = libc::iovec { iov_base: buf.as_mut_ptr().cast(), iov_len: buf.len() };
-    // Room for one timespec message (and any other the kernel adds), aligned as cmsghdr.
-    let mut control = [MaybeUninit::<u64>::uninit(); 16];
-    // SAFETY: msghdr is a plain struct; every pointer set below outlives the call.
-    let mut msg: libc::msghdr = unsafe { zeroed() };
-    msg.msg_name = (&mut addr as *mut libc::sockaddr_storage).cast();
-    msg.msg_namelen = size_of::<libc::sockaddr_storage>() as libc::socklen_t;
-    msg.msg_iov = &mut iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control.as_mut_ptr().cast();
-    msg.msg_controllen = size_of_val(&control) as _;
-    // SAFETY: a valid descriptor and a msghdr whose buffers are ours.
-    let n = unsafe { libc::recvmsg(socket.as_raw_fd(), &mut msg, 0) };
-    if n < 0 {
-        return Err(io::Error::last_os_error());
+/// Datagrams read per `recvmmsg` call.
+pub const BATCH: usize = 32;
+
+/// Control-message room per datagram: one timespec message (and any other the kernel adds),
+/// aligned as cmsghdr.
+const CONTROL_WORDS: usize = 16;
+
+/// One datagram read ahead: its length (as received, before any cut to the caller's buffer),
+/// sender and kernel stamp.
+#[derive(Clone, Copy)]
+struct Slot {
+    len: usize,
+    /// Longer than the slot: cut by the kernel.
+    cut: bool,
+    from: SocketAddr,
+    stamp: Option<SystemTime>,
+}
+
+/// Datagrams read ahead by one `recvmmsg`, handed out one at a time, oldest first.
+pub struct RecvBatch {
+    data: Vec<[u8; super::MAX_DATAGRAM]>,
+    slots: Vec<Slot>,
+    next: usize,
+}
+
+impl Default for RecvBatch {
+    fn default() -> Self {
+        Self { data: vec![[0u8; super::MAX_DATAGRAM]; BATCH], slots: Vec::with_capacity(BATCH), next: 0 }
     }
-    let now = SystemTime::now();
-    let from = socket_addr(&addr).ok_or_else(|| io::Error::new(io::ErrorKind::InvalidData, "recvmsg: a sender address of an unknown family"))?;
-    Ok((n as usize, from, stamp(&msg).and_then(|t| now.duration_since(t).ok())))
+}
+
+impl RecvBatch {
+    /// The next datagram into `buf` (cut to its length): its length in `buf`, whether it filled
+    /// `buf` (it may have been longer), sender, and how long ago the kernel received it. Reads a
+    /// new batch when the last is used up; `WouldBlock` when nothing is waiting.
+    pub fn recv_from(&mut self, socket: &impl AsRawFd, buf: &mut [u8]) -> io::Result<(usize, bool, SocketAddr, Option<Duration>)> {
+        if self.next == self.slots.len() {
+            self.fill(socket)?;
+        }
+        let (k, slot) = (self.next, self.slots[self.next]);
+        self.next += 1;
+        let len = slot.len.min(buf.len()).min(super::MAX_DATAGRAM);
+        buf[..len].copy_from_slice(&self.data[k][..len]);
+        let age = slot.stamp.and_then(|t| SystemTime::now().duration_since(t).ok());
+        Ok((len, slot.cut || slot.len >= buf.len(), slot.from, age))
+    }
+
+    /// One `recvmmsg` of up to [`BATCH`] waiting datagrams (at least one, else `WouldBlock`).
+    fn fill(&mut self, socket: &impl AsRawFd) -> io::Result<()> {
+        self.slots.clear();
+        self.next = 0;
+        // SAFETY (all the zeroed below): plain C structs; every pointer set below outlives the call.
+        let mut addrs: [libc::sockaddr_storage; BATCH] = unsafe { zeroed() };
+        let mut control = [[MaybeUninit::<u64>::uninit(); CONTROL_WORDS]; BATCH];
+        let mut iov: [libc::iovec; BATCH] = unsafe { zeroed() };
+        let mut msgs: [libc::mmsghdr; BATCH] = unsafe { zeroed() };
+        for k in 0..BATCH {
+            iov[k] = libc::iovec { iov_base: self.data[k].as_mut_ptr().cast(), iov_len: super::MAX_DATAGRAM };
+            let h = &mut msgs[k].msg_hdr;
+            h.msg_name = (&mut addrs[k] as *mut libc::sockaddr_storage).cast();
+            h.msg_namelen = size_of::<libc::sockaddr_storage>() as libc::socklen_t;
+            h.msg_iov = &mut iov[k];
+            h.msg_iovlen = 1;
+            h.msg_control = control[k].as_mut_ptr().cast();
+            h.msg_controllen = size_of_val(&control[k]) as _;
+        }
+        // SAFETY: a valid descriptor and BATCH mmsghdrs whose buffers are ours. MSG_DONTWAIT:
+        // what is waiting now, never a wait for the rest of the batch.
+        let n = unsafe { libc::recvmmsg(socket.as_raw_fd(), msgs.as_mut_ptr(), BATCH as libc::c_uint, libc::MSG_DONTWAIT, std::ptr::null_mut()) };
+        if n < 0 {
+            return Err(io::Error::last_os_error());
+        }
+        for m in &msgs[..n as usize] {
+            // SAFETY: the kernel filled msg_name with a sockaddr of the family it names.
+            let from = socket_addr(unsafe { &*m.msg_hdr.msg_name.cast::<libc::sockaddr_storage>() })
+                .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidData, "recvmmsg: a sender address of an unknown family"))?;
+            let cut = m.msg_hdr.msg_flags & libc::MSG_TRUNC != 0;
+            self.slots.push(Slot { len: m.msg_len as usize, cut, from, stamp: stamp(&m.msg_hdr) });
+        }
+        if self.slots.is_empty() {
+            return Err(io::ErrorKind::WouldBlock.into());
+        }
+        Ok(())
+    }
 }
 
 /// The `SCM_TIMESTAMPNS` message's time, if the kernel sent one.
