@@ -43,8 +43,17 @@ struct PipelineJson {
     capacity_lower_bound: bool,
     /// The CPU-bound capacity (extra CPU time per extra board over the core's rest), 7 included.
     capacity_cpu_bound_boards: Option<f64>,
-    load_average_start: String,
-    load_average_end: String,
+    /// The machine's load while the figures were taken (other work shares these cores).
+    load: Load,
+}
+
+#[derive(Serialize)]
+struct Load {
+    /// /proc/loadavg's 1, 5 and 15 minute averages at the start and at the end of the benchmark.
+    average_start: String,
+    average_end: String,
+    /// The cores the benchmark was allowed.
+    cores: usize,
 }
 
 /// Medians over the runs of each of p50, p99, max.
@@ -84,8 +93,7 @@ pub fn write(summary: &Summary, path: &Path) -> std::io::Result<()> {
         capacity_boards: (!caps.is_empty()).then(|| median(caps)),
         capacity_lower_bound: runs.iter().any(|r| r.capacity_generator_limited),
         capacity_cpu_bound_boards: (!cpu_caps.is_empty()).then(|| median(cpu_caps)),
-        load_average_start: summary.load_start.clone(),
-        load_average_end: summary.load_end.clone(),
+        load: Load { average_start: summary.load_start.clone(), average_end: summary.load_end.clone(), cores: summary.cores.len() },
     };
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;

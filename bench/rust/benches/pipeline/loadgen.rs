@@ -7,11 +7,15 @@
 //! clock reads its transport delay from the packet.
 //!
 //! [`LoadGen::connect`] makes the handshakes; [`LoadGen::send_for`] sends for a while, answering
-//! the host's Pings (keep-alives) as boards do.
+//! the host's Pings (keep-alives) as boards do. The data packets due at one wake-up leave in
+//! `sendmmsg` calls of up to [`SEND_BATCH`] datagrams: one system call per batch instead of one per
+//! packet, so that the generator (on a core shared with the simulated suit) can outrun the
+//! receiver it loads; the receiver still gets them one datagram at a time.
 
 use std::collections::VecDeque;
 use std::io;
 use std::net::{SocketAddr, UdpSocket};
+use std::os::fd::AsRawFd;
 use std::time::{Duration, Instant};
 
 use hapsuit_proto::{
@@ -52,6 +56,54 @@ pub struct LoadGen {
     clock: Clock,
     boards: Vec<Board>,
     settings: ImuSettings,
+}
+
+/// Datagrams per `sendmmsg` call.
+const SEND_BATCH: usize = 64;
+
+/// Encoded datagrams waiting for one `sendmmsg`.
+struct SendBatch {
+    bufs: Vec<[u8; MAX_PACKET_LEN]>,
+    lens: Vec<usize>,
+}
+
+impl SendBatch {
+    fn new() -> Self {
+        Self { bufs: vec![[0u8; MAX_PACKET_LEN]; SEND_BATCH], lens: Vec::with_capacity(SEND_BATCH) }
+    }
+
+    /// Sends every datagram queued to the socket's connected peer; a full socket buffer drops
+    /// the rest of the batch (as WiFi would: the receiver counts them lost).
+    fn flush(&mut self, socket: &UdpSocket) -> io::Result<()> {
+        let mut iov: Vec<libc::iovec> =
+            self.lens.iter().zip(&mut self.bufs).map(|(&len, b)| libc::iovec { iov_base: b.as_mut_ptr().cast(), iov_len: len }).collect();
+        // SAFETY: mmsghdr is a plain struct; each points at one iovec above, which outlives the call.
+        let mut msgs: Vec<libc::mmsghdr> = iov
+            .iter_mut()
+            .map(|v| {
+                let mut m: libc::mmsghdr = unsafe { std::mem::zeroed() };
+                m.msg_hdr.msg_iov = v;
+                m.msg_hdr.msg_iovlen = 1;
+                m
+            })
+            .collect();
+        let mut done = 0;
+        while done < msgs.len() {
+            // SAFETY: a valid descriptor, and `msgs[done..]` valid mmsghdrs.
+            let n = unsafe { libc::sendmmsg(socket.as_raw_fd(), msgs[done..].as_mut_ptr(), (msgs.len() - done) as libc::c_uint, 0) };
+            if n < 0 {
+                let e = io::Error::last_os_error();
+                match e.kind() {
+                    io::ErrorKind::WouldBlock | io::ErrorKind::ConnectionRefused => break,
+                    io::ErrorKind::Interrupted => continue,
+                    _ => return Err(e),
+                }
+            }
+            done += n as usize;
+        }
+        self.lens.clear();
+        Ok(())
+    }
 }
 
 const FIRMWARE: FirmwareVersion = FirmwareVersion { major: 0, minor: 1, patch: 0 };
@@ -172,6 +224,9 @@ impl LoadGen {
         let total = (duration.as_secs_f64() * 1e6 / spacing_us).floor() as u64;
         let mut report = SendReport::default();
         let before: Vec<u64> = self.boards.iter().map(|b| b.sent).collect();
+        // The data packets go to the host alone: a connected socket sends them without an address.
+        self.socket.connect(self.host)?;
+        let mut batch = SendBatch::new();
         let mut j = 0u64;
         while j < total {
             let now = self.clock.now_us();
@@ -187,14 +242,17 @@ impl LoadGen {
                 let i = (j % n as u64) as usize;
                 let t = self.now();
                 if let Some(p) = self.data(i, t) {
-                    self.send_packet(&p)?;
+                    let k = batch.lens.len();
+                    batch.lens.push(encode(&p, &self.key, &mut batch.bufs[k]).map_err(|e| io::Error::other(e.to_string()))?);
                     self.boards[i].sent += 1;
                 }
                 j += 1;
-                if j % 64 == 0 {
+                if batch.lens.len() == SEND_BATCH {
+                    batch.flush(&self.socket)?;
                     self.read_host()?;
                 }
             }
+            batch.flush(&self.socket)?;
         }
         report.elapsed_s = (self.clock.now_us() - t0) as f64 * 1e-6;
         report.sent = self.boards.iter().zip(before).map(|(b, s0)| (b.id, b.sent - s0)).collect();
