@@ -267,6 +267,34 @@ mod tests {
     }
 
     #[test]
+    fn datagrams_read_in_one_batch_keep_their_own_arrival_times() {
+        // Three datagrams 20 ms apart, all waiting when the reader comes: one `recvmmsg` reads
+        // them, and each arrival is its own kernel stamp (20 ms after the one before), not the
+        // batch's read time (which would put them µs apart). The bound is half the gap: a stamp's
+        // conversion to the pipeline clock reads two clocks one after the other, and a reader
+        // preempted between them shifts that datagram's arrival by as long.
+        let clock = Clock::real();
+        let mut host = UdpEndpoint::bind(loopback(), clock.clone()).unwrap();
+        let mut board = UdpEndpoint::bind(loopback(), clock.clone()).unwrap();
+        for k in 0..3u8 {
+            if k > 0 {
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            assert!(board.send_to(&[k; 8], host.local_addr().unwrap()).unwrap());
+        }
+        std::thread::sleep(Duration::from_millis(10));
+        let got = receive(&mut host, 3);
+        assert_eq!(got.iter().map(|(_, b)| b[0]).collect::<Vec<_>>(), [0, 1, 2]);
+        if cfg!(target_os = "linux") {
+            for w in got.windows(2) {
+                let gap_us = w[1].0.arrival_us - w[0].0.arrival_us;
+                assert!(gap_us >= 10_000, "arrivals {gap_us} µs apart");
+                assert!(w[1].0.read_us >= w[0].0.read_us);
+            }
+        }
+    }
+
+    #[test]
     fn nothing_waiting_is_none_and_oversized_datagrams_are_flagged() {
         let mut host = UdpEndpoint::bind(loopback(), Clock::stepped(0)).unwrap();
         let mut buf = [0u8; 16];
