@@ -27,7 +27,7 @@ from hapsuit import broad
 ROOT = Path(__file__).resolve().parent.parent
 CRITERION_SAMPLES = 17_142  # SAMPLES in bench/rust/benches/attitude.rs
 SENSORS = 7  # SENSORS there
-GOALS = "goals: attitude filter ≤ 60 ns/update; 7 in SIMD lanes ≤ 15 ns per sensor update; estimate_orientation ≥ 4× faster than vqf's batch; online update from Python < 1 µs"
+GOALS = "goals: attitude filter ≤ 60 ns/update; 7 in SIMD lanes ≤ 15 ns per sensor update; estimate_orientation ≥ 6× faster than vqf's batch (issue 18); online update from Python < 1 µs"
 
 
 def interleaved_medians(runs: dict[str, tuple], repeat: int) -> dict[str, float]:
@@ -126,7 +126,7 @@ def main() -> int:
     ours_batch = rows["hapsuit paper: estimate_orientation (batch)"]
     ours_online = rows["hapsuit paper: OrientationFilter.update (online, Python lists)"]
     if have_vqf:
-        print(f"  ratio vqf batch / hapsuit paper batch:           {rows['vqf: VQF.updateBatch (C++ batch)'] / ours_batch:6.2f}×  (goal ≥ 4)")
+        print(f"  ratio vqf batch / hapsuit paper batch:           {rows['vqf: VQF.updateBatch (C++ batch)'] / ours_batch:6.2f}×  (goal ≥ 6)")
         print(f"  ratio vqf online / hapsuit paper online:         {rows['vqf: VQF.update (online, numpy rows)'] / ours_online:6.2f}×")
     if have_fusion:
         print(f"  ratio imufusion online / hapsuit paper online:   {rows['imufusion: Ahrs.update (online, numpy rows)'] / ours_online:6.2f}×")

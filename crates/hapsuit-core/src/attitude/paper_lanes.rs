@@ -8,6 +8,8 @@
 //! not guaranteed: on this machine 8 lanes ran at 22.5 ns per sensor update (7 scalar filters
 //! side by side: 46.8) in a release build with `CARGO_PROFILE_RELEASE_INCREMENTAL=true`, but at
 //! ~60 ns in a non-incremental one, which left the loop scalar (bench/rust/benches/attitude.rs).
+//! With one gradient call and one renormalisation per lane (see `step`), 26.2 ns (7 scalar: 78)
+//! at a load average of 12 on the 2 cores, which distorts both.
 //!
 //! The arithmetic is [`PaperAttitude::update`](super::PaperAttitude::update)'s, operation for
 //! operation in its order, and the gradient is [`objective_gradient`] itself; the one difference
