@@ -8,13 +8,14 @@
 //! not guaranteed: on this machine 8 lanes ran at 22.5 ns per sensor update (7 scalar filters
 //! side by side: 46.8) in a release build with `CARGO_PROFILE_RELEASE_INCREMENTAL=true`, but at
 //! ~60 ns in a non-incremental one, which left the loop scalar (bench/rust/benches/attitude.rs).
-//! With one gradient call and one renormalisation per lane (see `step`), 26.2 ns (7 scalar: 78)
-//! at a load average of 12 on the 2 cores, which distorts both.
+//! With one gradient call and one renormalisation per lane, by 1/‖x‖ (see `step`): 25.1 ns (the
+//! scalar filter alone 68.6, criterion's median) at a load average of 18 on the 2 cores, which
+//! distorts both; 3 AVX divisions and 5 square roots in the vectorised loop.
 //!
 //! The arithmetic is [`PaperAttitude::update`](super::PaperAttitude::update)'s, operation for
 //! operation in its order, and the gradient is [`objective_gradient`] itself; the one difference
-//! is a rounding in the rare steps without an accelerometer direction (see `step`). So each lane
-//! equals the scalar filter fed the same samples (tests/paper_lanes.rs holds that within 1e-12 on
+//! is the renormalisation's rounding (a multiplication by 1/‖w‖ for a division by ‖w‖, see
+//! `step`). So each lane equals the scalar filter fed the same samples (tests/paper_lanes.rs holds that within 1e-12 on
 //! BROAD and on synthetic streams with lanes of different Δt and missing magnetometer samples).
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
@@ -140,8 +141,9 @@ impl<const N: usize> PaperLanes<N> {
 ///   terms are then exact zeros (h = 0, b = 0, f_b = 0), so one call gives
 ///   `objective_gradient(q, a, None)` to the bit;
 /// - one renormalisation of w (eq. (6)), of b (the objective's minimum) or of the gyroscope's step
-///   alone (no accelerometer direction): x/‖x‖, where the scalar filter writes the last two as
-///   x·(1/‖x‖), which differs by at most a rounding in those rare steps.
+///   alone (no accelerometer direction): x·(1/‖x‖), one division where the scalar filter's w/‖w‖
+///   makes four. The two differ by a rounding per step, which the filter does not amplify
+///   (tests/paper_lanes.rs: within 1e-12 of the scalar filter over whole BROAD trials).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn step(q: &Quaternion<f64>, gyr_rad_s: &Vector3<f64>, acc: &Vector3<f64>, mag: &Vector3<f64>, has_mag: bool, dt_s: f64, gamma: f64, half_omega_max_rad_s: f64) -> Quaternion<f64> {
@@ -164,7 +166,7 @@ fn step(q: &Quaternion<f64>, gyr_rad_s: &Vector3<f64>, acc: &Vector3<f64>, mag: 
     let corrected = acc_ok && g_norm2 > 0.0;
     let x = select(corrected, w, plain);
     let x_norm2 = if corrected { w_norm2 } else { plain.norm_squared() };
-    x / x_norm2.sqrt()
+    x * (1.0 / x_norm2.sqrt())
 }
 
 #[inline(always)]
