@@ -266,9 +266,7 @@ class OperatorModel:
         grip_dz = max(o.height_m / 2 - 0.03, TIP_CLEARANCE_M) - o.height_m / 2
         width_grasp = 0.016  # the slack between the open fingers and the object, about
         while True:
-            seen = self.glance()
-            above = seen.object_m + up
-            yield from self.to_point(above, 0.03)
+            yield from self.over_object()
             yield from self.aim(lambda s: (s.object_m + [0, 0, ABOVE_M]) - s.tip_m, width_grasp)
             yield from self.aim(lambda s: (s.object_m + [0, 0, grip_dz]) - s.tip_m, width_grasp)
             self.finger = FINGER_SQUEEZE_M
@@ -306,6 +304,25 @@ class OperatorModel:
         yield from self.move_hand(p0 + np.array([0, 0, clear_m / self.gain]), hand.pose(READY_Q_RAD)[1], SET_DOWN_S)
         yield from self.to_point(self.glance().tip_m + up, 0.04)
         self.done = True
+
+    def over_object(self):
+        """The gripper brought over the object from above, as a person brings a hand to a thing
+        they will pick up from its top: up to ``ABOVE_M`` over it first if lower, then across at
+        that height or higher (the height kept), so the fingers pass nowhere near it until they
+        are over it and come down onto it last (the hand's transport then its slow final approach,
+        Jeannerod 1984, *J. Motor Behav.* 16:235–254). Without it the first movement (planned at the
+        1:1 gain the operator starts with, below the robot's motion scale: the target went 1.6×
+        the hand's way for seed 7's operator) aimed low and diagonally at the point above the
+        object, and the fingers swept across the table into a tennis ball and pushed it away
+        before any grasp (seeds 7, 13 and 28, docs/study.md)."""
+        def rise(s):
+            return np.array([0.0, 0.0, max(0.0, s.object_m[2] + ABOVE_M - s.tip_m[2])])
+
+        def across(s):
+            return np.array([*(s.object_m[:2] - s.tip_m[:2]), max(0.0, s.object_m[2] + ABOVE_M - s.tip_m[2])])
+
+        yield from self.aim(rise, 0.03)
+        yield from self.aim(across, 0.03)
 
     def set_down(self):
         """Lowers the held object slowly until it is seen to stop going down while the hand
