@@ -92,3 +92,30 @@ def test_the_mujoco_world_shows_its_objects_to_the_pipeline_and_the_dashboard():
     assert state["table"]["top_z_m"] == TABLE.top_z_m
     assert [(o["name"], o["shape"]) for o in state["objects"]] == [("glass", "cylinder"), ("tennis_ball", "sphere")]
     assert scene_objects([]) == {}
+
+
+def test_the_recording_carries_the_table_and_the_object_as_markers(two_trials, recordings):
+    """Each trial's recording has the scene on ``/scene/markers`` (visualization_msgs/MarkerArray,
+    decoded from the definition the file carries, as Foxglove does): the table at the MuJoCo
+    table's top, the object's marker starting where the scene puts it and ending where MuJoCo
+    left it (its distance to the target is the trial's placement error)."""
+    from hapsuit.recording import read_messages
+    from hapsuit.robots.mujoco_model import OBJECTS, TABLE
+    from hapsuit.study.trial import scene_placements
+
+    for r, placement in zip(two_trials, scene_placements()):
+        msgs = list(read_messages(recordings / f"trial_{r.seed:02d}.mcap", topics=["/scene/markers"], decode=True))
+        assert msgs and msgs[0].schema == "visualization_msgs/MarkerArray"
+        assert len(msgs) > r.sim_time_s * 20 * 0.9, "20 Hz over the trial"
+        table, obj = msgs[0].decoded.markers
+        assert table.type == 1 and table.header.frame_id == "base"
+        assert table.pose.position.z + table.scale.z / 2 == pytest.approx(TABLE.top_z_m)
+        spec = OBJECTS[placement.name]
+        assert obj.type == (2 if spec.shape == "sphere" else 3) and obj.scale.x == pytest.approx(2 * spec.radius_m)
+        start = obj.pose.position
+        assert [start.x, start.y] == pytest.approx(list(placement.start_xy_m), abs=2e-3)
+        end = msgs[-1].decoded.markers[1].pose.position
+        error = np.hypot(end.x - placement.target_xy_m[0], end.y - placement.target_xy_m[1])
+        assert error == pytest.approx(r.placement_error_m, abs=2e-3)
+        held = [m.decoded.markers[1].color.g for m in msgs]
+        assert min(held) < obj.color.g, "drawn in the held colour while carried"

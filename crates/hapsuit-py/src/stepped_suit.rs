@@ -20,6 +20,7 @@ use hapsuit_proto::{
 };
 use hapsuit_runtime::pipeline::boards::{haptic_board, imu_board};
 use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
+use hapsuit_runtime::recording::markers::{self, SceneShapes};
 use hapsuit_runtime::recording::{Recorder, RecorderOptions};
 use hapsuit_sim::imu::exact::{EarthField, ExactSample};
 use hapsuit_sim::imu::mpu9250::{ErrorModel, SensorErrors};
@@ -48,6 +49,9 @@ const BOARD_CLOCK: BoardClock = BoardClock { offset_us: 1e6, drift_ppm: 0.0 };
 const FIRMWARE: FirmwareVersion = FirmwareVersion { major: 1, minor: 0, patch: 0 };
 /// The finger distance the pinch devices start at [m] (the simulated suit's open hand).
 const FINGER_OPEN_M: f64 = hapsuit_simsuit::pick_place::FINGER_OPEN_M;
+/// The scene's markers are recorded every this many steps (20 Hz: the objects move smoothly in
+/// Foxglove at a fifth of the per-tick messages' rate).
+const MARKER_EVERY_STEPS: i64 = 5;
 
 struct Board {
     link: BoardLink,
@@ -76,6 +80,8 @@ pub struct PySteppedSuit {
     poses: Vec<Vec<(UnitQuaternion<f64>, Vector3<f64>)>>,
     step: i64,
     urdf_text: String,
+    /// The shapes of the world's table and objects, recorded as markers (see `record`).
+    scene: Option<SceneShapes>,
 }
 
 #[pymethods]
@@ -136,6 +142,7 @@ impl PySteppedSuit {
             poses: Vec::new(),
             step: 0,
             urdf_text: urdf_text.to_string(),
+            scene: None,
         })
     }
 
@@ -153,10 +160,18 @@ impl PySteppedSuit {
         (self.step * TICK_US) as f64 * 1e-6
     }
 
-    /// Records the run into `path` (`NAME.mcap`).
-    fn record(&mut self, path: std::path::PathBuf) -> PyResult<()> {
+    /// Records the run into `path` (`NAME.mcap`); with `scene_json` (the table's and objects'
+    /// shapes as JSON, the dashboard's `scene_objects` layout: `{"table": {...}, "objects": [{name,
+    /// shape, radius_m, height_m}]}`) the robot world's objects where it has them, as markers on
+    /// `/scene/markers` every 50 ms (hapsuit-runtime's `recording::markers`).
+    #[pyo3(signature = (path, scene_json = None))]
+    fn record(&mut self, path: std::path::PathBuf, scene_json: Option<&str>) -> PyResult<()> {
+        self.scene = scene_json
+            .map(|text| serde_json::from_str(text).map_err(|e| PyValueError::new_err(format!("scene_json: {e}"))))
+            .transpose()?;
         let rec = Recorder::create(&path, RecorderOptions::default()).map_err(value_error)?;
-        self.pipeline.record_to(rec, T0_US + self.step * TICK_US, &self.urdf_text).map_err(value_error)
+        self.pipeline.record_to(rec, T0_US + self.step * TICK_US, &self.urdf_text).map_err(value_error)?;
+        self.record_scene(T0_US + self.step * TICK_US)
     }
 
     /// Ends the recording: its final path (None if none was being made).
@@ -239,6 +254,9 @@ impl PySteppedSuit {
             self.pipeline.datagram(&bytes, addr, t_us - 2_000).map_err(value_error)?;
         }
         self.pipeline.tick(t_us).map_err(value_error)?;
+        if self.step % MARKER_EVERY_STEPS == 0 {
+            self.record_scene(t_us)?;
+        }
         self.host_packets(board_us, t_us)?;
         let d = PyDict::new(py);
         d.set_item("phase", self.pipeline.calibration.view().phase)?;
@@ -253,6 +271,13 @@ impl PySteppedSuit {
 }
 
 impl PySteppedSuit {
+    /// The world's objects as markers at `t_us`, when recording with a scene.
+    fn record_scene(&mut self, t_us: i64) -> PyResult<()> {
+        let (Some(shapes), Some(rec)) = (&self.scene, self.pipeline.recorder.as_mut()) else { return Ok(()) };
+        let objects: Vec<_> = self.pipeline.backend.objects().into_iter().map(|(name, p, held)| (name, p, held.is_some())).collect();
+        markers::write_scene(rec, t_us, shapes, &objects).map_err(value_error)
+    }
+
     /// The host's packets of this tick delivered to the boards: pings answered (the pong reaches
     /// the host 1 ms later, before the next tick), set-points to the pinch boards' loops.
     fn host_packets(&mut self, board_us: u64, t_us: i64) -> PyResult<()> {

@@ -8,6 +8,7 @@ MuJoCo has them); the trial is judged on MuJoCo's truth."""
 
 from __future__ import annotations
 
+import json
 import os
 import tomllib
 from collections import deque
@@ -17,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from hapsuit import _core
+from hapsuit.dashboard.scene_state import scene_objects
 from hapsuit.robot import BAXTER_FINGERTIP_PAST_GRIPPER_M, assets_dir, baxter_urdf_path, read_urdf
 from hapsuit.robots.mujoco import MujocoRobot
 from hapsuit.robots.mujoco_model import OBJECTS, TABLE
@@ -90,7 +92,9 @@ def run_trial(operator: Operator, placement: Placement, side: str = "right", rec
     suit = _core.SteppedSuit(read_urdf(baxter_urdf_path()), os.urandom(32), operator.seed, robot,
                              sensor_errors=sensor_errors, heading_rad=operator.heading_rad)
     if record:
-        suit.record(Path(record))
+        # The table and the objects as markers beside the robot (Foxglove's 3-D panel).
+        shapes = scene_objects([{"name": n, "position_m": p, "held_by": h} for n, p, h in robot.objects()])
+        suit.record(Path(record), scene_json=json.dumps(shapes))
     spec = OBJECTS[placement.name]
     op = OperatorModel(operator, suit.lengths_m, side, spec, TABLE.top_z_m, placement.target_xy_m, via_m)
     start = robot.object_position_m(placement.name)

@@ -16,11 +16,14 @@
 //! - [`sink`]: a recorder on its own thread behind a bounded queue ([`RecordingSink`]).
 //! - [`reader`]: reading a recording back, finished or cut short.
 //! - [`decode`]: its messages read back from their ROS 1 bytes.
+//! - [`markers`]: a simulated world's table and objects as markers (`/scene/markers`).
 
 pub mod decode;
 pub mod reader;
 pub mod ros1;
+#[macro_use]
 pub mod schemas;
+pub mod markers;
 pub mod sink;
 pub mod writer;
 

@@ -26,7 +26,7 @@ pub struct HapticSample<'a> {
     pub x_g_m: f64,
 }
 
-fn u32_(out: &mut Vec<u8>, v: u32) {
+pub(super) fn u32_(out: &mut Vec<u8>, v: u32) {
     out.extend_from_slice(&v.to_le_bytes());
 }
 
@@ -34,7 +34,7 @@ fn f64_(out: &mut Vec<u8>, v: f64) {
     out.extend_from_slice(&v.to_le_bytes());
 }
 
-fn string(out: &mut Vec<u8>, s: &str) {
+pub(super) fn string(out: &mut Vec<u8>, s: &str) {
     u32_(out, s.len() as u32);
     out.extend_from_slice(s.as_bytes());
 }
@@ -54,7 +54,7 @@ pub fn ros_time(t_us: i64) -> (u32, u32) {
 }
 
 /// `std_msgs/Header` (seq is left 0: MCAP messages carry their own sequence).
-fn header(out: &mut Vec<u8>, t_us: i64, frame_id: &str) {
+pub(super) fn header(out: &mut Vec<u8>, t_us: i64, frame_id: &str) {
     let (sec, nsec) = ros_time(t_us);
     u32_(out, 0);
     u32_(out, sec);
@@ -62,12 +62,12 @@ fn header(out: &mut Vec<u8>, t_us: i64, frame_id: &str) {
     string(out, frame_id);
 }
 
-fn vector3(out: &mut Vec<u8>, v: [f64; 3]) {
+pub(super) fn vector3(out: &mut Vec<u8>, v: [f64; 3]) {
     v.iter().for_each(|&c| f64_(out, c));
 }
 
 /// `geometry_msgs/Quaternion` is x, y, z, w: reordered from hapsuit's `[w, x, y, z]`.
-fn quaternion(out: &mut Vec<u8>, q_wxyz: [f64; 4]) {
+pub(super) fn quaternion(out: &mut Vec<u8>, q_wxyz: [f64; 4]) {
     [q_wxyz[1], q_wxyz[2], q_wxyz[3], q_wxyz[0]]
         .iter()
         .for_each(|&c| f64_(out, c));
