@@ -119,3 +119,33 @@ def test_the_recording_carries_the_table_and_the_object_as_markers(two_trials, r
         assert error == pytest.approx(r.placement_error_m, abs=2e-3)
         held = [m.decoded.markers[1].color.g for m in msgs]
         assert min(held) < obj.color.g, "drawn in the held colour while carried"
+
+
+@pytest.mark.parametrize("seed", [7, 13, 28])
+def test_the_operator_brings_the_gripper_over_the_ball_before_coming_down(seed):
+    """The approach of seeds 7, 13 and 28, which once swept the open fingers across the table into
+    the tennis ball (docs/study.md), on a robot that moves the fingertip 1.6× the hand's way at
+    once (the motion scale the operator, starting at a 1:1 gain, does not know): the fingertip
+    stays at least near the height 10 cm over the ball until it is over it, and ends there."""
+    from hapsuit.robots.mujoco_model import OBJECTS, TABLE
+    from hapsuit.study.operator import ABOVE_M, READY_Q_RAD, OperatorModel, Seen
+
+    ball = OBJECTS["tennis_ball"]
+    obj = np.array([0.62, -0.70, TABLE.top_z_m + ball.height_m / 2])
+    model = OperatorModel(draw_operator(seed), (0.30, 0.26, 0.18, 0.38), "right", ball, TABLE.top_z_m, (0.75, -0.15))
+    model.q["right"] = READY_Q_RAD.copy()
+    hand = model.hands["right"]
+    p0, tip0 = hand.pose(model.q["right"])[0], np.array([0.646, -0.841, 0.063])  # the neutral pose's
+
+    def seen():
+        return Seen(tip_m=tip0 + 1.6 * (hand.pose(model.q["right"])[0] - p0), object_m=obj, opening_m=0.084)
+
+    model.seen = seen()
+    lowest_far = np.inf
+    for _ in model.over_object():
+        model.seen = seen()
+        tip = model.seen.tip_m
+        if np.hypot(*(tip[:2] - obj[:2])) > 0.03:  # not yet over the ball
+            lowest_far = min(lowest_far, tip[2])
+    assert lowest_far > obj[2] + ABOVE_M - 0.03, f"the fingertip came down to {lowest_far:.3f} m beside the ball"
+    assert np.hypot(*(model.seen.tip_m[:2] - obj[:2])) < 0.03 and model.seen.tip_m[2] > obj[2] + ABOVE_M - 0.03
