@@ -77,6 +77,7 @@ nav:
           - spec/haptics.md
           - spec/sim-suit.md
           - spec/pbd.md
+      - Architecture: architecture.md
       - Methods: methods.md
       - "hapsuit's attitude filter": orientation-hapsuit.md
       - "The paper's filter as printed": orientation-paper.md

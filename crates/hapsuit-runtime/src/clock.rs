@@ -221,6 +221,43 @@ impl Clock {
     }
 }
 
+/// What a stage times its own computation with (the latency figures of
+/// [`crate::stats::LatencyStats`]): a stage never reads `Instant` itself, it is handed a stopwatch.
+/// Live, real monotonic time (a computation's duration is real time whatever the pipeline clock's
+/// scale); in a test, a [`Clock`] (stepped: every duration is what the test makes it).
+#[derive(Debug, Clone)]
+pub enum Stopwatch {
+    /// Real time since this instant.
+    Monotonic(Instant),
+    /// The time of this clock.
+    Clock(Clock),
+}
+
+impl Stopwatch {
+    /// Real monotonic time, from now.
+    pub fn monotonic() -> Self {
+        Self::Monotonic(Instant::now())
+    }
+
+    /// The time of `clock` (a stepped clock: durations move only when the clock is moved).
+    pub fn on(clock: Clock) -> Self {
+        Self::Clock(clock)
+    }
+
+    /// Now [ns], from an origin of the stopwatch's own.
+    pub fn now_ns(&self) -> i64 {
+        match self {
+            Self::Monotonic(origin) => origin.elapsed().as_nanos() as i64,
+            Self::Clock(clock) => clock.now_us().saturating_mul(1000),
+        }
+    }
+
+    /// The time since `start_ns` (a reading of [`Stopwatch::now_ns`]) [µs, truncated].
+    pub fn us_since(&self, start_ns: i64) -> i64 {
+        (self.now_ns() - start_ns) / 1000
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -309,5 +346,18 @@ mod tests {
             Clock::scaled(f64::NAN),
             Err(ClockError::BadScale(_))
         ));
+    }
+
+    #[test]
+    fn a_stopwatch_on_a_stepped_clock_measures_what_the_clock_is_moved() {
+        let clock = Clock::stepped(5_000);
+        let watch = Stopwatch::on(clock.clone());
+        let start = watch.now_ns();
+        assert_eq!(watch.us_since(start), 0);
+        clock.advance_us(37).unwrap();
+        assert_eq!(watch.us_since(start), 37);
+        let real = Stopwatch::monotonic();
+        let t0 = real.now_ns();
+        assert!(real.now_ns() >= t0 && real.us_since(t0) >= 0);
     }
 }

@@ -18,7 +18,9 @@ use hapsuit_runtime::pipeline::run::{apply, Command, Reply};
 use hapsuit_runtime::pipeline::boards::{haptic_board, imu_board, side_index};
 use hapsuit_simsuit::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Event, HoldReason, Pipeline, PipelineParams};
+use hapsuit_runtime::clock::{Clock, Stopwatch};
 use hapsuit_runtime::receiver::Incoming;
+use hapsuit_runtime::stats::Stage;
 use hapsuit_runtime::stats::RejectKind;
 use hapsuit_sim::robot_world::{SimBaxter, SimBaxterParams};
 use nalgebra::UnitQuaternion;
@@ -175,6 +177,29 @@ fn holds_until_calibrated_then_on_stale_data_and_estop_and_resumes_only_when_eng
     engage_both(&mut p);
     run(&mut p, &mut bs, t, 1, true);
     assert_eq!(p.view.hold, None);
+}
+
+#[test]
+fn the_stages_are_timed_by_the_injected_stopwatch_and_arrival_to_command_on_the_pipeline_clock() {
+    let mut p = pipeline();
+    // A stepped clock nobody moves: every stage takes exactly 0 µs by it.
+    p.set_stopwatch(Stopwatch::on(Clock::stepped(0)));
+    let mut bs = boards(&mut p, 4);
+    let t = run(&mut p, &mut bs, T0_US, 5, true);
+    p.calibration.result = Some(Calibration {
+        heading_rad: 0.0,
+        mountings: Segment::ALL.iter().map(|s| (*s, UnitQuaternion::identity())).collect(),
+        residuals: vec![],
+    });
+    run(&mut p, &mut bs, t, 1, true);
+    engage_both(&mut p);
+    run(&mut p, &mut bs, t + 10_000, 10, true);
+    for s in p.latency.summaries() {
+        assert!(s.count > 0, "{s:?}");
+        // `run` stamps each datagram 1 ms before its tick.
+        let expected_us = if s.stage == Stage::ArrivalToCommand { 1_000 } else { 0 };
+        assert_eq!((s.p50_us, s.max_us), (expected_us, expected_us), "{s:?}");
+    }
 }
 
 /// A pinch board whose heartbeats carry its clutch button.

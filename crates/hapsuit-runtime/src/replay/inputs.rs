@@ -63,7 +63,7 @@ fn empty_arm() -> ArmState {
     ArmState { q_rad: Vec::new(), dq_rad_s: Vec::new(), gripper_opening_m: 0.0, gripper_force_n: 0.0, enabled: true }
 }
 
-/// One `/hapsuit/events` message (spec/recording.md), as `live.rs` writes it.
+/// One `/hapsuit/events` message (spec/recording.md), as the recording observer (`pipeline/record/observer.rs`) writes it.
 #[derive(serde::Deserialize)]
 #[serde(tag = "event", rename_all = "snake_case", deny_unknown_fields)]
 enum RecordedEvent {

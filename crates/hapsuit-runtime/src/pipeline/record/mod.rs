@@ -10,6 +10,8 @@
 //! Topic and frame names are static: recording a per-sample or per-tick message allocates nothing
 //! here (the run's parameters, events and calibration steps are JSON text, written rarely).
 
+pub mod observer;
+
 use std::net::SocketAddr;
 
 use hapsuit_core::arm::{Calibration, Side};

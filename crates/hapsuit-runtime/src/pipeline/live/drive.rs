@@ -1,0 +1,64 @@
+//! The arms driven at a tick: the operator's arms solved (each whose chain is calibrated and
+//! fresh, with the robot well), the engagements asked since the last tick taken at the hands
+//! now, and every engaged arm through mapping and CLIK to the robot back end.
+
+use hapsuit_core::arm::Side;
+use hapsuit_core::mapping::hand_pose_torso;
+use nalgebra::{Isometry3, Vector3};
+
+use super::super::body::{chain, solve_arm};
+use super::super::engagement::{Event, HoldReason};
+use super::{Pipeline, PipelineError};
+use crate::stats::Stage;
+
+impl Pipeline {
+    pub(super) fn drive(&mut self, now_us: i64, dt_s: f64) -> Result<(), PipelineError> {
+        self.solved = Side::BOTH.map(|s| !matches!(self.engagement.blocked(s), Some(r) if r != HoldReason::NotInUse));
+        let Some(cal) = self.calibration.result.as_ref().filter(|_| self.solved.iter().any(|s| *s)) else { return Ok(()) };
+        let t0 = self.stopwatch.now_ns();
+        let mut hands: [Option<Isometry3<f64>>; 2] = [None, None];
+        for k in (0..2).filter(|k| self.solved[*k]) {
+            let arm = &self.params.human[k];
+            let row = solve_arm(arm, cal, &self.sensors, now_us);
+            self.view.wrist_torso_m[k] = row.as_ref().map(|r| r.wrist_torso_m);
+            self.view.q_human_rad[k] = row.as_ref().map(|r| r.q_rad);
+            hands[k] = row.map(|r| hand_pose_torso(arm, &Vector3::from(r.wrist_torso_m), &r.q_rad));
+        }
+        self.latency.record(Stage::Body, self.stopwatch.us_since(t0));
+        for (k, side) in Side::BOTH.into_iter().enumerate() {
+            if self.engagement.engaged(side) && !self.teleop.engaged(k) {
+                match &hands[k] {
+                    Some(h) => self.teleop.engage(k, h, &self.measured[k].q_rad)?,
+                    // Not solvable although nothing blocks it (cannot happen with a fresh,
+                    // mounted chain): it holds rather than engage later unasked.
+                    None => {
+                        self.engage_event(Event::Disengage(side));
+                    }
+                }
+            }
+        }
+        if !(0..2).any(|k| self.teleop.engaged(k)) {
+            return Ok(());
+        }
+        let stopwatch = &self.stopwatch;
+        let times = self.teleop.tick(&hands, dt_s, || stopwatch.now_ns() / 1000)?;
+        self.latency.record(Stage::Mapping, times.mapping_us);
+        self.latency.record(Stage::Clik, times.clik_us);
+        for (k, side) in Side::BOTH.into_iter().enumerate() {
+            self.view.target_base_m[k] = self.teleop.arms[k].target_base.map(|t| t.translation.vector.into());
+            if !self.teleop.engaged(k) {
+                continue;
+            }
+            if let Err(e) = self.backend.command_joints(side, &self.teleop.arms[k].q_cmd_rad) {
+                self.backend_error.get_or_insert_with(|| e.to_string());
+            }
+            for seg in chain(side) {
+                let a = self.arrival_us[seg.index()];
+                if a != i64::MIN {
+                    self.latency.record(Stage::ArrivalToCommand, now_us - a);
+                }
+            }
+        }
+        Ok(())
+    }
+}
