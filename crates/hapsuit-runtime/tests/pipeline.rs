@@ -202,6 +202,36 @@ fn the_stages_are_timed_by_the_injected_stopwatch_and_arrival_to_command_on_the_
     }
 }
 
+#[test]
+fn a_tick_s_samples_are_in_once_every_sensor_of_the_arms_in_use_has_a_new_one() {
+    let mut p = pipeline();
+    let mut bs = boards(&mut p, 4);
+    let t = run(&mut p, &mut bs, T0_US, 3, true);
+    assert!(!p.samples_in(), "the last tick used them");
+    for (i, b) in bs.iter_mut().enumerate() {
+        let bytes = b.imu(t + 8_000);
+        p.datagram(&bytes, b.addr, t + 9_000).unwrap();
+        assert_eq!(p.samples_in(), i == 6, "after board {i}");
+        // A datagram again (its samples taken already) is no new sample.
+        p.datagram(&bytes, b.addr, t + 9_000).unwrap();
+        assert_eq!(p.samples_in(), i == 6, "after board {i} again");
+    }
+    p.tick(t + 9_100).unwrap();
+    assert!(!p.samples_in());
+    // A back end with the left arm only: the torso and the left arm's sensors are enough.
+    let names = [vec!["left_s0".to_string()], vec![]];
+    let left_only = hapsuit_runtime::replay::backend::RecordedRobot::new(vec![], names);
+    let params = PipelineParams::new([human(Side::Left), human(Side::Right)], -0.25);
+    let mut p = Pipeline::new(params, key(), 42, &urdf(), Box::new(left_only)).unwrap();
+    let mut bs = boards(&mut p, 4);
+    p.tick(T0_US + 1_000).unwrap();
+    for (i, b) in bs.iter_mut().enumerate().take(4) {
+        let bytes = b.imu(T0_US + 5_000);
+        p.datagram(&bytes, b.addr, T0_US + 6_000).unwrap();
+        assert_eq!(p.samples_in(), i == 3, "after board {i} ({:?})", Segment::ALL[i]);
+    }
+}
+
 /// A pinch board whose heartbeats carry its clutch button.
 fn pinch_board(p: &mut Pipeline, side: Side) -> Board {
     let fw = FirmwareVersion { major: 1, minor: 0, patch: 0 };

@@ -4,7 +4,7 @@
 //! and what it asks of the operator ([`prompt`]), the per-arm engagement / hold / e-stop state
 //! machine ([`engagement`]), the per-tick teleoperation step ([`teleop`]), the pipeline that joins
 //! them ([`live`]), what it tells its observer ([`observer`]), what the recording makes of it
-//! ([`record`]) and its threaded loop on a UDP endpoint ([`run`]).
+//! ([`record`]), when it ticks ([`schedule`]) and its threaded loop on a UDP endpoint ([`run`]).
 
 pub mod body;
 pub mod boards;
@@ -16,6 +16,7 @@ pub mod magcal;
 pub mod observer;
 pub mod prompt;
 pub mod record;
+pub mod schedule;
 pub mod sensor;
 pub mod teleop;
 

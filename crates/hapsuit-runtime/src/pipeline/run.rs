@@ -1,6 +1,7 @@
-//! The pipeline's loop on its own thread, for real or scaled time: between ticks it reads
-//! datagrams from the UDP endpoint (waiting at most until the next tick), at each tick it runs
-//! [`Pipeline::tick`] and sends what the receiver queued (Welcomes, Pings, set-points). The
+//! The pipeline's loop on its own thread, for real or scaled time: it reads datagrams from the
+//! UDP endpoint as they arrive, runs [`Pipeline::tick`] as soon as the samples of a tick are in
+//! (or at the tick's deadline, [`TickSchedule`]), and then sends what the receiver queued
+//! (Welcomes, Pings, set-points). The
 //! pipeline sits behind a mutex so that the operator's side (dashboard snapshot, e-stop, clutch)
 //! reaches it between datagrams; [`apply`] carries out the operator's [`Command`]s.
 
@@ -14,6 +15,7 @@ use hapsuit_proto::MAX_PACKET_LEN;
 
 use super::engagement::Event;
 use super::live::{Pipeline, PipelineError};
+use super::schedule::TickSchedule;
 use crate::clock::Clock;
 use crate::udp::UdpEndpoint;
 
@@ -26,7 +28,9 @@ pub enum RunError {
     Pipeline(#[from] PipelineError),
 }
 
-/// Runs until `end_us` on the pipeline clock, `stop` is set, or the clock stops.
+/// Runs until `end_us` on the pipeline clock, `stop` is set, or the clock stops: each datagram
+/// in as it arrives, a tick as soon as the samples it needs are in, or at its deadline
+/// ([`TickSchedule`]).
 pub fn run_loop(
     pipeline: &Mutex<Pipeline>,
     udp: &mut UdpEndpoint,
@@ -35,33 +39,44 @@ pub fn run_loop(
     stop: &AtomicBool,
 ) -> Result<(), RunError> {
     let period_us = pipeline.lock().expect("pipeline lock").period_us();
-    let mut next_us = clock.now_us() + period_us;
+    let mut schedule = TickSchedule::new(clock.now_us() + period_us, period_us);
     let mut buf = [0u8; MAX_PACKET_LEN + 1];
-    while !stop.load(Ordering::Relaxed) && !clock.is_stopped() && end_us.is_none_or(|e| next_us <= e) {
-        loop {
-            let now = clock.now_us();
-            if now >= next_us {
-                break;
-            }
-            let wait = clock.to_real(next_us - now).min(Duration::from_millis(20));
+    while !stop.load(Ordering::Relaxed) && !clock.is_stopped() && end_us.is_none_or(|e| schedule.deadline_us() <= e) {
+        let now = clock.now_us();
+        let deadline_us = schedule.deadline_us();
+        if now < deadline_us {
+            let wait = clock.to_real(deadline_us - now).min(Duration::from_millis(20));
             if let Some(a) = udp.recv_timeout(&mut buf, wait)? {
-                pipeline.lock().expect("pipeline lock").datagram(&buf[..a.len], a.from, a.arrival_us)?;
+                let mut p = pipeline.lock().expect("pipeline lock");
+                p.datagram(&buf[..a.len], a.from, a.arrival_us)?;
+                if p.samples_in() {
+                    // The tick's time is when its last sample is in, never before the last tick's.
+                    let t_us = clock.now_us().max(p.view.t_us + 1).min(deadline_us);
+                    tick(&mut p, udp, t_us)?;
+                    schedule.ticked(t_us, true);
+                }
             }
+            continue;
         }
-        // After a stall (the loop behind the clock) the ticks catch up at once: what arrived
-        // meanwhile comes first, or the sensors would look stale to every catching-up tick.
+        // At the deadline (or after a stall, the loop behind the clock, deadline by deadline):
+        // what arrived meanwhile comes first, or the sensors would look stale to the tick.
         while let Some(a) = udp.try_recv(&mut buf)? {
             pipeline.lock().expect("pipeline lock").datagram(&buf[..a.len], a.from, a.arrival_us)?;
         }
-        let mut p = pipeline.lock().expect("pipeline lock");
-        p.tick(next_us)?;
-        // A ping's t1 stays the tick it was queued at (the departure reported is the tick's
-        // time): the recording does not yet carry each ping's departure, and a replay must see
-        // the clock sync the live run saw (replay determinism over the small bias of the tick's
-        // work, spec/protocol.md). Recording departures is what would let the socket's time count.
-        p.receiver.send_outgoing(|out| udp.send_to(out.data(), out.to).map(|_| next_us))?;
-        next_us += period_us;
+        tick(&mut pipeline.lock().expect("pipeline lock"), udp, deadline_us)?;
+        schedule.ticked(deadline_us, false);
     }
+    Ok(())
+}
+
+/// One tick at `t_us`, then what the receiver queued sent.
+fn tick(p: &mut Pipeline, udp: &mut UdpEndpoint, t_us: i64) -> Result<(), RunError> {
+    p.tick(t_us)?;
+    // A ping's t1 stays the tick it was queued at (the departure reported is the tick's
+    // time): the recording does not yet carry each ping's departure, and a replay must see
+    // the clock sync the live run saw (replay determinism over the small bias of the tick's
+    // work, spec/protocol.md). Recording departures is what would let the socket's time count.
+    p.receiver.send_outgoing(|out| udp.send_to(out.data(), out.to).map(|_| t_us))?;
     Ok(())
 }
 

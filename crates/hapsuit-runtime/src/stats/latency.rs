@@ -16,7 +16,9 @@ pub enum Stage {
     Mapping,
     /// Closed-loop inverse kinematics to joint targets.
     Clik,
-    /// From the datagram's arrival to the robot command that used its newest sample.
+    /// From the arrival of the last sample a robot command used (the newest datagram of its arm's
+    /// sensors) to the command handed to the robot back end (a robot's own publisher adds its
+    /// period's wait on top: Baxter's JointCommand at 100 Hz, up to 10 ms).
     ArrivalToCommand,
 }
 

@@ -49,6 +49,7 @@ impl Pipeline {
                     }
                     if used {
                         self.arrival_us[k] = *arrival_us;
+                        self.fresh[k] = true;
                     }
                     self.latency.record(Stage::Filter, self.stopwatch.us_since(t1));
                 }

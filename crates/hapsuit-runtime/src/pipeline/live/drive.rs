@@ -52,11 +52,10 @@ impl Pipeline {
             if let Err(e) = self.backend.command_joints(side, &self.teleop.arms[k].q_cmd_rad) {
                 self.backend_error.get_or_insert_with(|| e.to_string());
             }
-            for seg in chain(side) {
-                let a = self.arrival_us[seg.index()];
-                if a != i64::MIN {
-                    self.latency.record(Stage::ArrivalToCommand, now_us - a);
-                }
+            // From the arrival of the chain's last sample to now: the tick's time and its work so far.
+            let last_arrival_us = chain(side).into_iter().map(|seg| self.arrival_us[seg.index()]).max().filter(|a| *a != i64::MIN);
+            if let Some(a) = last_arrival_us {
+                self.latency.record(Stage::ArrivalToCommand, now_us - a + self.stopwatch.us_since(self.tick_start_ns));
             }
         }
         Ok(())

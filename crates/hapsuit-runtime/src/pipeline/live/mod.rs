@@ -72,6 +72,10 @@ pub struct Pipeline {
     robot_joint_names: [Vec<String>; 2],
     /// Newest datagram arrival whose samples a command used, per sensor [µs].
     arrival_us: [i64; 7],
+    /// Per sensor: a sample was used since the last tick (the next tick's are in: [`Pipeline::samples_in`]).
+    fresh: [bool; 7],
+    /// The stopwatch at the current tick's start: a command's time is the tick's plus this.
+    tick_start_ns: i64,
     /// The link session each sensor's samples came in.
     session: [u32; 7],
     /// Per board id: its clutch input is down (each board reports only its own input).
@@ -147,6 +151,8 @@ impl Pipeline {
             key_id,
             recording_error: None,
             arrival_us: [i64::MIN; 7],
+            fresh: [false; 7],
+            tick_start_ns: 0,
             session: [0; 7],
             clutch_down: [false; 256],
             backend_error: None,

@@ -15,6 +15,8 @@ use super::{tell, Pipeline, PipelineError};
 impl Pipeline {
     /// One tick at `now_us`.
     pub fn tick(&mut self, now_us: i64) -> Result<(), PipelineError> {
+        self.tick_start_ns = self.stopwatch.now_ns();
+        self.fresh = [false; 7];
         let dt_s = self.last_tick_us.map_or(1.0 / self.params.rate_hz, |t| ((now_us - t) as f64 * 1e-6).max(1e-6));
         self.last_tick_us = Some(now_us);
         if let Some(e) = self.recording_error.take() {
@@ -57,6 +59,13 @@ impl Pipeline {
         self.tell_tick_end(now_us)?;
         self.backend.advance(dt_s);
         Ok(())
+    }
+
+    /// Whether the samples the next tick needs are in: every sensor of the chains of the arms in
+    /// use has had one since the last tick (the live loop ticks on that, [`super::super::schedule`]).
+    pub fn samples_in(&self) -> bool {
+        let mut sides = Side::BOTH.into_iter().filter(|s| self.in_use[side_index(*s)]).peekable();
+        sides.peek().is_some() && sides.flat_map(chain).all(|seg| self.fresh[seg.index()])
     }
 
     /// What the robot reports at this tick: each arm in use read into `measured` (a read that
