@@ -6,7 +6,8 @@
 //! on `/tf`, the operator's joints and wrists, the robot's measured joints and gripper, the
 //! commands sent to it and the pinch devices' haptic signals; the live calibration's pose windows
 //! and result, and what the operator was prompted for. Enough to replay the run ([`crate::replay`]) and to export it as a session
-//! (spec/recording.md).
+//! (spec/recording.md). This file has the channels and one function per message; the pipeline's
+//! events ([`super::observer::Observed`]) become these messages in [`observer`].
 //! Topic and frame names are static: recording a per-sample or per-tick message allocates nothing
 //! here (the run's parameters, events and calibration steps are JSON text, written rarely).
 
