@@ -200,6 +200,12 @@ fn the_stages_are_timed_by_the_injected_stopwatch_and_arrival_to_command_on_the_
         let expected_us = if s.stage == Stage::ArrivalToCommand { 1_000 } else { 0 };
         assert_eq!((s.p50_us, s.max_us), (expected_us, expected_us), "{s:?}");
     }
+    // A tick without a new sample (every board late) commands from old samples: no arrival of
+    // its own to time.
+    let commands = p.latency.summary(Stage::ArrivalToCommand).count;
+    run(&mut p, &mut bs, t + 110_000, 1, false);
+    assert!(p.teleop.engaged(0), "still engaged: the data is 11 ms old");
+    assert_eq!(p.latency.summary(Stage::ArrivalToCommand).count, commands);
 }
 
 #[test]

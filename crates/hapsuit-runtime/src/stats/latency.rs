@@ -17,7 +17,8 @@ pub enum Stage {
     /// Closed-loop inverse kinematics to joint targets.
     Clik,
     /// From the arrival of the last sample a robot command used (the newest datagram of its arm's
-    /// sensors) to the command handed to the robot back end (a robot's own publisher adds its
+    /// sensors that the tick took; a tick with none of them new records nothing) to the command
+    /// handed to the robot back end (a robot's own publisher adds its
     /// period's wait on top: Baxter's JointCommand at 100 Hz, up to 10 ms).
     ArrivalToCommand,
 }

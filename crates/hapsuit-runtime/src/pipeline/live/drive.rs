@@ -12,7 +12,8 @@ use super::{Pipeline, PipelineError};
 use crate::stats::Stage;
 
 impl Pipeline {
-    pub(super) fn drive(&mut self, now_us: i64, dt_s: f64) -> Result<(), PipelineError> {
+    /// `fresh`: per sensor, whether this tick has a new sample of it.
+    pub(super) fn drive(&mut self, now_us: i64, dt_s: f64, fresh: &[bool; 7]) -> Result<(), PipelineError> {
         self.solved = Side::BOTH.map(|s| !matches!(self.engagement.blocked(s), Some(r) if r != HoldReason::NotInUse));
         let Some(cal) = self.calibration.result.as_ref().filter(|_| self.solved.iter().any(|s| *s)) else { return Ok(()) };
         let t0 = self.stopwatch.now_ns();
@@ -52,8 +53,10 @@ impl Pipeline {
             if let Err(e) = self.backend.command_joints(side, &self.teleop.arms[k].q_cmd_rad) {
                 self.backend_error.get_or_insert_with(|| e.to_string());
             }
-            // From the arrival of the chain's last sample to now: the tick's time and its work so far.
-            let last_arrival_us = chain(side).into_iter().map(|seg| self.arrival_us[seg.index()]).max().filter(|a| *a != i64::MIN);
+            // From the arrival of the chain's last sample to now: the tick's time and its work so
+            // far. A tick without a new sample of the arm (a deadline's, every board late) has no
+            // arrival to command; its samples' age is not this figure.
+            let last_arrival_us = chain(side).into_iter().filter(|seg| fresh[seg.index()]).map(|seg| self.arrival_us[seg.index()]).max();
             if let Some(a) = last_arrival_us {
                 self.latency.record(Stage::ArrivalToCommand, now_us - a + self.stopwatch.us_since(self.tick_start_ns));
             }

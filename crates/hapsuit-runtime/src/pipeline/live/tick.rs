@@ -16,7 +16,7 @@ impl Pipeline {
     /// One tick at `now_us`.
     pub fn tick(&mut self, now_us: i64) -> Result<(), PipelineError> {
         self.tick_start_ns = self.stopwatch.now_ns();
-        self.fresh = [false; 7];
+        let fresh = std::mem::take(&mut self.fresh);
         let dt_s = self.last_tick_us.map_or(1.0 / self.params.rate_hz, |t| ((now_us - t) as f64 * 1e-6).max(1e-6));
         self.last_tick_us = Some(now_us);
         if let Some(e) = self.recording_error.take() {
@@ -51,7 +51,7 @@ impl Pipeline {
         self.view.t_us = now_us;
         self.view.ticks += 1;
         self.view.robot_enabled = enabled;
-        self.drive(now_us, dt_s)?;
+        self.drive(now_us, dt_s, &fresh)?;
         self.view.hold = self.pipeline_hold();
         self.view.hold_ticks += u64::from(self.view.hold.is_some());
         self.haptics(now_us, dt_s);
