@@ -18,7 +18,9 @@ use hapsuit_runtime::pipeline::run::{apply, Command, Reply};
 use hapsuit_runtime::pipeline::boards::{haptic_board, imu_board, side_index};
 use hapsuit_simsuit::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Event, HoldReason, Pipeline, PipelineParams};
+use hapsuit_runtime::clock::{Clock, Stopwatch};
 use hapsuit_runtime::receiver::Incoming;
+use hapsuit_runtime::stats::Stage;
 use hapsuit_runtime::stats::RejectKind;
 use hapsuit_sim::robot_world::{SimBaxter, SimBaxterParams};
 use nalgebra::UnitQuaternion;
@@ -175,6 +177,65 @@ fn holds_until_calibrated_then_on_stale_data_and_estop_and_resumes_only_when_eng
     engage_both(&mut p);
     run(&mut p, &mut bs, t, 1, true);
     assert_eq!(p.view.hold, None);
+}
+
+#[test]
+fn the_stages_are_timed_by_the_injected_stopwatch_and_arrival_to_command_on_the_pipeline_clock() {
+    let mut p = pipeline();
+    // A stepped clock nobody moves: every stage takes exactly 0 µs by it.
+    p.set_stopwatch(Stopwatch::on(Clock::stepped(0)));
+    let mut bs = boards(&mut p, 4);
+    let t = run(&mut p, &mut bs, T0_US, 5, true);
+    p.calibration.result = Some(Calibration {
+        heading_rad: 0.0,
+        mountings: Segment::ALL.iter().map(|s| (*s, UnitQuaternion::identity())).collect(),
+        residuals: vec![],
+    });
+    run(&mut p, &mut bs, t, 1, true);
+    engage_both(&mut p);
+    run(&mut p, &mut bs, t + 10_000, 10, true);
+    for s in p.latency.summaries() {
+        assert!(s.count > 0, "{s:?}");
+        // `run` stamps each datagram 1 ms before its tick.
+        let expected_us = if s.stage == Stage::ArrivalToCommand { 1_000 } else { 0 };
+        assert_eq!((s.p50_us, s.max_us), (expected_us, expected_us), "{s:?}");
+    }
+    // A tick without a new sample (every board late) commands from old samples: no arrival of
+    // its own to time.
+    let commands = p.latency.summary(Stage::ArrivalToCommand).count;
+    run(&mut p, &mut bs, t + 110_000, 1, false);
+    assert!(p.teleop.engaged(0), "still engaged: the data is 11 ms old");
+    assert_eq!(p.latency.summary(Stage::ArrivalToCommand).count, commands);
+}
+
+#[test]
+fn a_tick_s_samples_are_in_once_every_sensor_of_the_arms_in_use_has_a_new_one() {
+    let mut p = pipeline();
+    let mut bs = boards(&mut p, 4);
+    let t = run(&mut p, &mut bs, T0_US, 3, true);
+    assert!(!p.samples_in(), "the last tick used them");
+    for (i, b) in bs.iter_mut().enumerate() {
+        let bytes = b.imu(t + 8_000);
+        p.datagram(&bytes, b.addr, t + 9_000).unwrap();
+        assert_eq!(p.samples_in(), i == 6, "after board {i}");
+        // A datagram again (its samples taken already) is no new sample.
+        p.datagram(&bytes, b.addr, t + 9_000).unwrap();
+        assert_eq!(p.samples_in(), i == 6, "after board {i} again");
+    }
+    p.tick(t + 9_100).unwrap();
+    assert!(!p.samples_in());
+    // A back end with the left arm only: the torso and the left arm's sensors are enough.
+    let names = [vec!["left_s0".to_string()], vec![]];
+    let left_only = hapsuit_runtime::replay::backend::RecordedRobot::new(vec![], names);
+    let params = PipelineParams::new([human(Side::Left), human(Side::Right)], -0.25);
+    let mut p = Pipeline::new(params, key(), 42, &urdf(), Box::new(left_only)).unwrap();
+    let mut bs = boards(&mut p, 4);
+    p.tick(T0_US + 1_000).unwrap();
+    for (i, b) in bs.iter_mut().enumerate().take(4) {
+        let bytes = b.imu(T0_US + 5_000);
+        p.datagram(&bytes, b.addr, T0_US + 6_000).unwrap();
+        assert_eq!(p.samples_in(), i == 3, "after board {i} ({:?})", Segment::ALL[i]);
+    }
 }
 
 /// A pinch board whose heartbeats carry its clutch button.
