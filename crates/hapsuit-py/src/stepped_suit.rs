@@ -27,7 +27,7 @@ use hapsuit_sim::pinch::{PinchParams, SimPinch};
 use hapsuit_sim::robot_world::SimBaxterParams;
 use hapsuit_sim::subject::body::BodyState;
 use hapsuit_sim::subject::SubjectBody;
-use hapsuit_simsuit::board_clock::BoardClock;
+use hapsuit_simsuit::sim_board_clock::SimBoardClock;
 use hapsuit_simsuit::haptic_board::{HapticBoard, LOOP_PERIOD_US};
 use hapsuit_simsuit::imu_board::raw_sample;
 use hapsuit_simsuit::world::body_for_seed;
@@ -44,7 +44,7 @@ use crate::py_backend::PyBackend;
 const T0_US: i64 = hapsuit_simsuit::stepped::T0_US;
 const TICK_US: i64 = 10_000;
 /// Every board's clock: started 1 s before the run, no drift (the clock sync is not under study).
-const BOARD_CLOCK: BoardClock = BoardClock { offset_us: 1e6, drift_ppm: 0.0 };
+const BOARD_CLOCK: SimBoardClock = SimBoardClock { offset_us: 1e6, drift_ppm: 0.0 };
 const FIRMWARE: FirmwareVersion = FirmwareVersion { major: 1, minor: 0, patch: 0 };
 /// The finger distance the pinch devices start at [m] (the simulated suit's open hand).
 const FINGER_OPEN_M: f64 = hapsuit_simsuit::pick_place::FINGER_OPEN_M;

@@ -13,7 +13,7 @@ use hapsuit_core::haptics::{coupling_force, push_force, CouplingGains, DevicePor
 use hapsuit_proto::haptic::{FLAG_CURRENT_LIMITED, FLAG_FORCE_LIMITED};
 use hapsuit_proto::{CouplingMode, HapticSample, HapticState, LoopState, Setpoint, Window};
 
-use super::board_clock::BoardClock;
+use super::sim_board_clock::SimBoardClock;
 use hapsuit_sim::pinch::SimPinch;
 
 /// The loop's period [µs] (1 kHz).
@@ -33,7 +33,7 @@ const MAX_CURRENT_MA: f64 = 1000.0;
 /// One haptic board.
 #[derive(Debug, Clone)]
 pub struct HapticBoard {
-    pub clock: BoardClock,
+    pub clock: SimBoardClock,
     pub device: SimPinch,
     setpoint: Option<(Setpoint, u32)>,
     pub state: LoopState,
@@ -50,7 +50,7 @@ pub struct HapticBoard {
 }
 
 impl HapticBoard {
-    pub fn new(clock: BoardClock, device: SimPinch) -> Self {
+    pub fn new(clock: SimBoardClock, device: SimPinch) -> Self {
         Self { clock, device, setpoint: None, state: LoopState::Idle, last_measured_m: None, reports: VecDeque::new(), ticks: 0, setpoints_received: 0, force_n: 0.0, passivity: PassivityController::default(), push_entry: PushEntry::default() }
     }
 
@@ -156,7 +156,7 @@ mod tests {
 
     #[test]
     fn the_finger_squeezing_past_the_set_point_is_held_near_it() {
-        let clock = BoardClock { offset_us: 1e6, drift_ppm: 30.0 };
+        let clock = SimBoardClock { offset_us: 1e6, drift_ppm: 30.0 };
         let mut b = HapticBoard::new(clock, SimPinch::new(PinchParams::default(), 0.08));
         // No set-point: the finger closes freely to its intent.
         for k in 1..=1000 {

@@ -8,7 +8,7 @@ use hapsuit_core::session::device::DeviceSettings;
 use hapsuit_proto::imu::FLAG_MAG_FRESH;
 use hapsuit_proto::{AccelRange, GyroRange, ImuPacket, ImuRawSample, ImuSettings, MagResolution, Window};
 
-use super::board_clock::BoardClock;
+use super::sim_board_clock::SimBoardClock;
 use hapsuit_sim::imu::exact::{exact_signals, EarthField};
 use hapsuit_sim::imu::mpu9250::SensorErrors;
 use hapsuit_sim::subject::{SubjectBody, Timeline};
@@ -54,7 +54,7 @@ pub fn raw_sample(settings: &ImuSettings, t_board_us: u64, gyr_rad_s: [f64; 3], 
 pub struct ImuBoard {
     /// Index of its sensor in the subject's body.
     pub sensor: usize,
-    pub clock: BoardClock,
+    pub clock: SimBoardClock,
     pub settings: ImuSettings,
     errors: SensorErrors,
     window: VecDeque<ImuRawSample>,
@@ -65,7 +65,7 @@ pub struct ImuBoard {
 }
 
 impl ImuBoard {
-    pub fn new(sensor: usize, clock: BoardClock, errors: SensorErrors) -> Self {
+    pub fn new(sensor: usize, clock: SimBoardClock, errors: SensorErrors) -> Self {
         let period_us = (1e6 / errors.model.rate_hz).round() as u64;
         let next_board_us = clock.board_us(0.0).div_ceil(period_us) * period_us;
         Self { sensor, clock, settings: wire_settings(&errors.model.device), errors, window: VecDeque::new(), next_board_us, period_us, samples_taken: 0 }

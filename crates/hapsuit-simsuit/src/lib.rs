@@ -5,7 +5,6 @@
 //! plays the subject straight into an in-process pipeline on a stepped clock; [`sim_backend`] is the
 //! simulated Baxter behind the runtime's robot back-end trait (`hapsuit run --robot sim`).
 
-pub mod board_clock;
 pub mod hand_ik;
 pub mod impair;
 pub mod pick_place;
@@ -14,6 +13,7 @@ pub mod haptic_board;
 pub mod imu_board;
 pub mod run;
 pub mod sim_backend;
+pub mod sim_board_clock;
 pub mod stepped;
 pub mod truth;
 pub mod world;

@@ -16,7 +16,7 @@ use hapsuit_proto::{
 };
 use hapsuit_runtime::clock::Clock;
 
-use super::board_clock::BoardClock;
+use super::sim_board_clock::SimBoardClock;
 use super::haptic_board::LOOP_PERIOD_US;
 use super::impair::{Impairments, NetStats, Network};
 use super::truth::{self, TruthRow};
@@ -43,7 +43,7 @@ pub struct SuitConfig {
 pub struct BoardReport {
     pub name: String,
     pub board_id: u8,
-    pub clock: BoardClock,
+    pub clock: SimBoardClock,
     /// Samples taken (IMU: at 100 Hz; haptic: loop ticks).
     pub samples: u64,
     /// Data packets (IMU or haptic state) handed to the network, and what it did to everything sent.
@@ -111,7 +111,7 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
     let mut world = World::new(&config.world).map_err(|e| format!("robot model: {e}"))?;
     let duration_s = config.duration_s.unwrap_or(MAX_DURATION_S);
     let bind: SocketAddr = if config.host.ip().is_loopback() { "127.0.0.1:0".parse().unwrap() } else { "0.0.0.0:0".parse().unwrap() };
-    let names: Vec<(String, u8, BoardClock, u32)> = (0..7)
+    let names: Vec<(String, u8, SimBoardClock, u32)> = (0..7)
         .map(|k| (sensor_name(world.body.sensors[k].segment).to_string(), imu_board(world.body.sensors[k].segment), world.imu[k].clock, Capabilities::IMU | Capabilities::BATTERY_SENSE))
         .chain((0..2).map(|i| (HAPTIC_BOARD_NAMES[i].to_string(), haptic_board(Side::BOTH[i]), world.haptic[i].clock, Capabilities::HAPTIC | Capabilities::CLUTCH_INPUT | Capabilities::BATTERY_SENSE | Capabilities::PROMPT)))
         .collect();

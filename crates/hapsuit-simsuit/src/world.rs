@@ -14,7 +14,7 @@ use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_xorshift::XorShiftRng;
 
-use super::board_clock::BoardClock;
+use super::sim_board_clock::SimBoardClock;
 use super::haptic_board::HapticBoard;
 use super::imu_board::ImuBoard;
 use super::pick_place::{PickPlace, FINGER_OPEN_M};
@@ -82,7 +82,7 @@ impl World {
         let task = PickPlace::new(&config.scene, arms, [mapping[0], mapping[1]], neutral_tip[work], BLEND_S, pace);
         let motion = ArmsAndTrunk::scripted(0.0, Vector3::zeros(), task.arms.clone(), task.duration_s);
         let operator = Operator::new(&mut rng, traits, Task { motion, clutch_press_s: task.clutch_press_s, duration_s: task.duration_s, arms: [work == 0, work == 1] });
-        let clock = |rng: &mut XorShiftRng| BoardClock {
+        let clock = |rng: &mut XorShiftRng| SimBoardClock {
             offset_us: rng.random_range(0.0..=config.clock_offset_max_ms.max(0.0)) * 1e3,
             drift_ppm: if config.drift_max_ppm > 0.0 { rng.random_range(-config.drift_max_ppm..config.drift_max_ppm) } else { 0.0 },
         };

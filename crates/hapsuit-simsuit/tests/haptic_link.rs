@@ -21,7 +21,7 @@ use hapsuit_runtime::pipeline::live::wire_setpoint;
 use hapsuit_sim::gripper::{Contact, GripperParams, SimGripper};
 use hapsuit_sim::objects::SimObject;
 use hapsuit_sim::pinch::{PinchParams, SimPinch};
-use hapsuit_simsuit::board_clock::BoardClock;
+use hapsuit_simsuit::sim_board_clock::SimBoardClock;
 use hapsuit_simsuit::haptic_board::HapticBoard;
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
@@ -104,7 +104,7 @@ fn run(method: CouplingMethod, extra_delay_ms: f64, loss: f64, seed: u64) -> Run
     let delay_us = BASE_DELAY_US + (extra_delay_ms * 1e3) as i64;
     let mut up: Link<HapticState> = Link { delay_us, loss, queue: VecDeque::new() };
     let mut down: Link<Setpoint> = Link { delay_us, loss, queue: VecDeque::new() };
-    let mut board = HapticBoard::new(BoardClock { offset_us: 0.0, drift_ppm: 0.0 }, SimPinch::new(PinchParams::default(), 0.08));
+    let mut board = HapticBoard::new(SimBoardClock { offset_us: 0.0, drift_ppm: 0.0 }, SimPinch::new(PinchParams::default(), 0.08));
     let mut gripper = SimGripper::new(GripperParams::default());
     let map = FingerGripperMap::new(0.01, 0.09, 0.0, 0.1).unwrap();
     let paper = CouplingGains { k_h_n_per_m: 2000.0, b_h_n_s_per_m: 0.3, f_max_n: 10.0 };
