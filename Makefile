@@ -178,9 +178,11 @@ flash flash-dry-run: firmware
 # --- faults from outside the pipeline (issue 21): hapsuit sim-suit → hapsuit fault-proxy → the demo's
 # pipeline. `make test` runs two cells (python/tests/test_fault_matrix.py); test-faults runs every cell
 # (about a minute each); soak: every cell, then 30 minutes at real time with RSS and latency checked
-# flat, then the clock sync against the boards' true clocks through the proxy
-# (crates/hapsuit-simsuit/tests/clock_sync_truth.rs; it does not meet issue 21's bounds yet, so it
-# runs last: its failure does not keep the cells from running).
+# flat, then the clock sync against the boards' true clocks through the proxy in real time
+# (crates/hapsuit-simsuit/tests/clock_sync_truth/real_time.rs: there the threads' wake-up latencies
+# are one-way delays too, so it measures the machine's load as well as the code; it runs last, so
+# its failure does not keep the cells from running; `make test` holds the bounds on virtual time,
+# clock_sync_truth/stepped.rs).
 SOAK_MINUTES ?= 30
 .PHONY: test-faults soak
 test-faults: install

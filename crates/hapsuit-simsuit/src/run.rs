@@ -3,10 +3,12 @@
 //! silent (a restarted host is picked up), the boards' packets sent through the impaired network,
 //! all stepped at 1 kHz of simulation time on the shared [`Clock`] (real, scaled or stepped). The
 //! haptic boards (in the operator's hands) show the host's Prompts: the operator acts on them.
+//! The boards stamp as firmware does: a host packet with its arrival (the socket's kernel stamp),
+//! a board packet when it leaves (spec/sim-suit.md, "Board clocks").
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-use std::net::{SocketAddr, UdpSocket};
+use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -15,6 +17,7 @@ use hapsuit_proto::{
     Pong, Received, SuitKey, MAX_PACKET_LEN,
 };
 use hapsuit_runtime::clock::Clock;
+use hapsuit_runtime::udp::UdpEndpoint;
 
 use super::sim_board_clock::SimBoardClock;
 use super::haptic_board::LOOP_PERIOD_US;
@@ -94,12 +97,23 @@ struct InFlight {
 struct Board {
     report: BoardReport,
     link: BoardLink,
-    socket: UdpSocket,
+    /// Non-blocking, with the kernel's receive stamps: a ping's t2 is when it arrived, not the
+    /// loop step that read it (a board stamps it in its receive interrupt).
+    socket: UdpEndpoint,
     net: Network,
     last_state: LinkState,
     last_inputs: u8,
     rx_ok: u16,
     rx_rejected: u16,
+}
+
+/// Sends every datagram of `queue` due by simulation time `t_us` from its board's socket.
+fn deliver_due(queue: &mut BinaryHeap<Reverse<InFlight>>, boards: &mut [Board], t_us: i64, host: SocketAddr) {
+    while queue.peek().is_some_and(|Reverse(f)| f.due_us <= t_us) {
+        let Reverse(f) = queue.pop().expect("peeked");
+        // A host that is not (yet) listening refuses: the datagram is lost, as on WiFi.
+        let _ = boards[f.board].socket.send_to(&f.bytes, host);
+    }
 }
 
 const FIRMWARE: FirmwareVersion = FirmwareVersion { major: 0, minor: 1, patch: 0 };
@@ -117,8 +131,7 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         .collect();
     let mut boards = Vec::new();
     for (name, board_id, bclock, caps) in names {
-        let socket = UdpSocket::bind(bind).map_err(|e| format!("binding a UDP socket for board {name}: {e}"))?;
-        socket.set_nonblocking(true).map_err(|e| e.to_string())?;
+        let socket = UdpEndpoint::bind(bind, clock.clone()).map_err(|e| format!("binding a UDP socket for board {name}: {e}"))?;
         let local_addr = socket.local_addr().map_err(|e| e.to_string())?;
         let nonce = rand::RngExt::random::<u64>(&mut world.rng);
         boards.push(Board {
@@ -153,7 +166,11 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         // The boards' clocks run on the shared clock, not on the loop's steps: a loop that fell
         // behind (a loaded machine) catches up faster than real time, and its boards would time
         // their links and stamp their pongs on that compressed time. Samples keep their instants.
-        let link_t = (clock.now_us() - start_us).max(t_us) as f64;
+        let link_t = |host_us: i64| (host_us - start_us).max(t_us) as f64;
+        // A packet's header time is when it leaves (`send` puts it on the wire at once unless the
+        // impaired network holds it): a stamp from the loop's start would carry the loop's work
+        // as a board → host delay, and a one-way delay biases the clock sync by half of it.
+        let board_now = |b: &Board| b.report.clock.board_us(link_t(clock.now_us()));
         let mut send = |world: &mut World, boards: &mut [Board], queue: &mut BinaryHeap<Reverse<InFlight>>, i: usize, packet: Packet| {
             let mut out = [0u8; MAX_PACKET_LEN];
             let Ok(len) = encode(&packet, &config.key, &mut out) else { return };
@@ -161,12 +178,15 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
                 order += 1;
                 queue.push(Reverse(InFlight { due_us: t_us + delay as i64, order, board: i, bytes: out[..len].to_vec() }));
             }
+            deliver_due(queue, boards, t_us, config.host);
         };
         // Host packets: handshake, pings, set-points.
         for i in 0..boards.len() {
-            let board_us = boards[i].report.clock.board_us(link_t);
-            while let Ok((n, _)) = boards[i].socket.recv_from(&mut buf) {
+            while let Ok(Some(arrival)) = boards[i].socket.try_recv(&mut buf) {
+                let n = arrival.len;
                 let b = &mut boards[i];
+                // The board's time when the packet arrived: a ping's t2.
+                let board_us = b.report.clock.board_us((arrival.arrival_us - start_us).max(0) as f64);
                 let accepted = decode(&buf[..n], &config.key).map_err(|_| ()).and_then(|p| b.link.on_packet(&p, board_us).map(|r| (p, r)).map_err(|_| ()));
                 let Ok((packet, received)) = accepted else {
                     b.report.rx_rejected += 1;
@@ -196,7 +216,8 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
                     }
                     _ => None,
                 };
-                if let Some(payload) = reply.and_then(|p| b.link.outgoing(p, board_us).ok()) {
+                let t3 = board_now(b);
+                if let Some(payload) = reply.and_then(|p| b.link.outgoing(p, t3).ok()) {
                     send(&mut world, &mut boards, &mut queue, i, payload);
                 }
             }
@@ -209,8 +230,8 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         }
         for i in 0..boards.len() {
             let inputs = world.inputs(i, t * 1e-6);
-            let board_us = boards[i].report.clock.board_us(link_t);
             let b = &mut boards[i];
+            let board_us = board_now(b);
             let heartbeat_now = b.link.state() == LinkState::Connected && (b.last_state != LinkState::Connected || inputs != b.last_inputs);
             b.last_inputs = inputs;
             b.last_state = b.link.state();
@@ -230,7 +251,7 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         for k in 0..world.imu.len() {
             let (body, timeline, field) = (&world.body, &world.operator.timeline, &world.field);
             let packet = world.imu[k].sample_until(&mut world.rng, t, body, timeline, field);
-            let board_us = boards[k].report.clock.board_us(link_t);
+            let board_us = board_now(&boards[k]);
             if let Some(p) = packet.and_then(|p| boards[k].link.outgoing(Payload::Imu(p), board_us).ok()) {
                 boards[k].report.data_packets += 1;
                 send(&mut world, &mut boards, &mut queue, k, p);
@@ -240,7 +261,7 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         for h in 0..2 {
             let state = world.haptic[h].tick(t, intent[h]);
             let i = 7 + h;
-            let board_us = boards[i].report.clock.board_us(link_t);
+            let board_us = board_now(&boards[i]);
             if let Some(p) = state.and_then(|s| boards[i].link.outgoing(Payload::Haptic(s), board_us).ok()) {
                 boards[i].report.data_packets += 1;
                 send(&mut world, &mut boards, &mut queue, i, p);
@@ -250,12 +271,8 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
             let x_f_m = [world.haptic[0].device.x_f_m, world.haptic[1].device.x_f_m];
             truth_rows.push(TruthRow { t_us, phase: world.phase(t_s), state: world.operator.at(t_s), x_f_m });
         }
-        // The network delivers what is due.
-        while queue.peek().is_some_and(|Reverse(f)| f.due_us <= t_us) {
-            let Reverse(f) = queue.pop().expect("peeked");
-            // A host that is not (yet) listening refuses: the datagram is lost, as on WiFi.
-            let _ = boards[f.board].socket.send_to(&f.bytes, config.host);
-        }
+        // The network delivers what became due since.
+        deliver_due(&mut queue, &mut boards, t_us, config.host);
         t_us += LOOP_PERIOD_US as i64;
     }
     for (k, b) in boards.iter_mut().enumerate() {
