@@ -165,11 +165,13 @@ def test_a_recording_starts_stops_and_is_listed(source, tmp_path):
 
 def test_the_boards_clock_drift_is_the_simulated_boards(tmp_path):
     """The status table's drift is the board clock's against the host's, as the simulated suit
-    draws it (within ±50 ppm): within 10 ppm (so of the right sign for any drift over 10 ppm)
-    once the boards have been connected 30 s. (It once showed the opposite sign: the suit's
-    boards stamped their pongs on the suit loop's steps, which fall behind a loaded machine's
-    clock and catch up, and the host stamped its pings before a tick's work; see
-    crates/hapsuit-core/src/timing/clock_sync.rs.)"""
+    draws it (within ±50 ppm; + when the board gains, one sign everywhere: spec/protocol.md "Clock
+    sync"): within 10 ppm (issue 21's bound, so of the right sign for any drift over 10 ppm) once
+    the boards have been connected 30 s. (It once showed the opposite sign: the suit's boards
+    stamped their pongs on the suit loop's steps, which fall behind a loaded machine's clock and
+    catch up, and the host stamped its pings before a tick's work. The suit now stamps a ping's t2
+    at its arrival and every packet when it leaves; the estimator's own error is held on virtual
+    time by crates/hapsuit-simsuit/tests/clock_sync_truth/stepped.rs.)"""
     key, urdf, scene = bytes(range(32)), read_urdf(baxter_urdf_path()), assets_dir() / "scenes" / "pick_place.toml"
     pipe = _core.LivePipeline(urdf, key, port=0, clock_scale=3.0, objects=scene_objects(scene), host="127.0.0.1",
                               lengths_m=_core.sim_suit_subject_lengths(1))
@@ -187,5 +189,6 @@ def test_the_boards_clock_drift_is_the_simulated_boards(tmp_path):
     pipe.stop()
     truth = {BOARD_NAMES[b["board_id"]][0]: b["clock_drift_ppm"] for b in report["boards"]}
     assert set(truth) == set(BOARD_NAMES[i][0] for i in BOARD_NAMES)
+    print("drift shown / true [ppm]:", ", ".join(f"{n} {shown[n]:+.1f} / {t:+.1f}" for n, t in truth.items()))
     for name, true_ppm in truth.items():
         assert shown[name] == pytest.approx(true_ppm, abs=10.0), f"{name}: shown {shown[name]} ppm, true {true_ppm} ppm"

@@ -12,6 +12,7 @@ use hapsuit_runtime::clock::Clock;
 use hapsuit_sim::imu::mpu9250::ErrorModel;
 use hapsuit_simsuit::impair::Impairments;
 use hapsuit_simsuit::scene::Scene;
+use hapsuit_simsuit::sim_board_clock::SimBoardClock;
 use hapsuit_simsuit::world::WorldConfig;
 use hapsuit_simsuit::{run, SuitConfig, SuitReport};
 use pyo3::exceptions::PyValueError;
@@ -134,7 +135,17 @@ fn sim_suit_subject_lengths(seed: u64) -> [f64; 4] {
     [s.upperarm_length_m, s.forearm_length_m, s.hand_length_m, s.shoulder_width_m]
 }
 
+/// The simulation times [µs from the suit's start] at which a simulated board whose clock has
+/// `clock_offset_us` and `clock_drift_ppm` (the suit's report) reads each of `board_us`: the
+/// inverse of the boards' clock model, `SimBoardClock`.
+#[pyfunction]
+fn sim_board_time_us(board_us: Vec<f64>, clock_offset_us: f64, clock_drift_ppm: f64) -> Vec<f64> {
+    let clock = SimBoardClock { offset_us: clock_offset_us, drift_ppm: clock_drift_ppm };
+    board_us.into_iter().map(|b| clock.sim_us(b)).collect()
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim_suit_subject_lengths, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_board_time_us, m)?)?;
     m.add_function(wrap_pyfunction!(sim_suit, m)?)
 }

@@ -92,14 +92,14 @@ def _stats_mm(err_m: np.ndarray) -> dict:
 def tracking_error(samples: list[dict], truth: dict[str, np.ndarray], report: dict) -> dict:
     """Per side: the wrist centre (shoulder-relative, torso axes) and the finger distance estimated
     by the pipeline against the truth at the same instants. A sample's simulation time comes from
-    the clock board's time at its tick: t = (t_board − offset) / (1 + drift·10⁻⁶) (the suit's
-    report gives each board's offset and drift)."""
+    the clock board's time at its tick, through the simulated boards' clock model
+    (``_core.sim_board_time_us``, with the board's offset and drift from the suit's report)."""
     board = next((b for b in report["boards"] if b["name"] == CLOCK_BOARD), None)
     if board is None:
         raise ValueError(f"the suit's report has no board {CLOCK_BOARD!r}")
     usable = [s for s in samples if board["board_id"] in s["board_us"]]
-    t_us = np.array([(s["board_us"][board["board_id"]] - board["clock_offset_us"]) / (1.0 + board["clock_drift_ppm"] * 1e-6)
-                     for s in usable])
+    t_us = np.array(_core.sim_board_time_us([float(s["board_us"][board["board_id"]]) for s in usable],
+                                            board["clock_offset_us"], board["clock_drift_ppm"]))
     out = {}
     for side in SIDES:
         wrist = [(i, s["wrist_m"][side]) for i, s in enumerate(usable) if s["wrist_m"][side] is not None]
