@@ -61,7 +61,11 @@ fn every_board_connects_streams_through_impairments_follows_set_points_and_recon
         truth: None,
     };
     let clock = Clock::scaled(2.0).unwrap();
-    let t0 = clock.now_us();
+    // The suit's time zero as the host sees it: its first datagram (a Hello at the boards' start).
+    // Not the clock before the suit's thread starts: building the suit's world takes a while, on
+    // a loaded machine seconds of this ×2 clock, and the host's silence would then fall on the
+    // boards' first Hellos instead of an established session (one connection, not two).
+    let mut t0: Option<i64> = None;
     let suit_clock = clock.clone();
     let suit = std::thread::spawn(move || run(&config, &suit_clock, &AtomicBool::new(false)));
 
@@ -75,14 +79,18 @@ fn every_board_connects_streams_through_impairments_follows_set_points_and_recon
     let mut out = [0u8; MAX_PACKET_LEN];
     let real_limit = Instant::now() + Duration::from_secs(120);
     while !suit.is_finished() && Instant::now() < real_limit {
+        let received = host.recv_from(&mut buf);
         let now = clock.now_us();
-        let t_s = (now - t0) as f64 * 1e-6;
+        if received.is_ok() {
+            t0.get_or_insert(now);
+        }
+        let t_s = t0.map_or(0.0, |t0| (now - t0) as f64 * 1e-6);
         let silent = t_s >= SILENT_S.0 && t_s < SILENT_S.1;
         if t_s >= SILENT_S.1 && !restarted {
             links = new_links(5000);
             restarted = true;
         }
-        let Ok((n, from)) = host.recv_from(&mut buf) else { continue };
+        let Ok((n, from)) = received else { continue };
         if silent {
             continue;
         }
