@@ -280,8 +280,11 @@ impl Receiver {
                     }
                     payload => {
                         board.clock.board_sent(packet.header.t_us, arrival_us);
-                        if matches!(payload, Payload::Imu(_) | Payload::Haptic(_)) {
-                            board.stats.data(arrival_us);
+                        let clock = &mut board.clock;
+                        match &payload {
+                            Payload::Imu(imu) => board.stats.data(imu.samples.as_slice().iter().map(|s| clock.unwrap_board_us(s.t_us)), arrival_us),
+                            Payload::Haptic(h) => board.stats.data(h.samples.as_slice().iter().map(|s| clock.unwrap_board_us(s.t_us)), arrival_us),
+                            _ => {}
                         }
                         if let Payload::Heartbeat(hb) = payload {
                             if hb.battery_mv > 0 {

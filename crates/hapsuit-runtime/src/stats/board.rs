@@ -1,6 +1,6 @@
 //! Everything counted about one board, and the snapshot the dashboard and the summary show.
 
-use super::{RateMeter, RejectCounters, RejectKind, SeqClass, SequenceTracker};
+use super::{SampleRate, RejectCounters, RejectKind, SeqClass, SequenceTracker};
 
 /// Settings of the per-board statistics.
 #[derive(Debug, Clone, PartialEq)]
@@ -9,7 +9,7 @@ pub struct BoardStatsParams {
     pub sequence_bits: u32,
     /// How many sequence numbers below the highest still count as late rather than stale.
     pub sequence_window: u64,
-    /// The window of the packet rate [µs] (1 s).
+    /// The window of the sample rate [µs of board time] (1 s).
     pub rate_window_us: i64,
 }
 
@@ -29,7 +29,7 @@ impl Default for BoardStatsParams {
 #[derive(Debug, Clone)]
 pub struct BoardStats {
     sequence: SequenceTracker,
-    rate: RateMeter,
+    rate: SampleRate,
     rejected: RejectCounters,
     bytes: u64,
     battery_v: Option<f32>,
@@ -39,8 +39,9 @@ pub struct BoardStats {
 /// A copy of one board's counters at one instant.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BoardStatsSnapshot {
-    /// Data packets (IMU samples, haptic state) per second over the rate window: new ones only,
-    /// not heartbeats, pongs or duplicates, so a board sampling at 100 Hz shows 100 less its loss.
+    /// Samples (IMU, haptic state) per second over the rate window, on the board's clock: each
+    /// sample once at its stamp ([`SampleRate`]), so a board sampling at 100 Hz shows 100 however
+    /// its packets arrive (the loss is `lost`).
     pub rate_hz: f64,
     pub accepted: u64,
     pub lost: u64,
@@ -59,7 +60,7 @@ impl BoardStats {
     pub fn new(params: &BoardStatsParams) -> Self {
         Self {
             sequence: SequenceTracker::new(params.sequence_bits, params.sequence_window),
-            rate: RateMeter::new(params.rate_window_us),
+            rate: SampleRate::new(params.rate_window_us),
             rejected: RejectCounters::default(),
             bytes: 0,
             battery_v: None,
@@ -75,9 +76,10 @@ impl BoardStats {
         self.sequence.observe(seq_raw)
     }
 
-    /// A data packet (IMU or haptic state) that [`Self::packet`] accepted, arrived at `arrival_us`.
-    pub fn data(&mut self, arrival_us: i64) {
-        self.rate.arrival(arrival_us);
+    /// The samples of a data packet (IMU or haptic state) that [`Self::packet`] accepted, by
+    /// their board stamps [µs, unwrapped], arrived at `arrival_us`.
+    pub fn data(&mut self, sample_stamps_us: impl IntoIterator<Item = u64>, arrival_us: i64) {
+        self.rate.samples(sample_stamps_us, arrival_us);
     }
 
     /// A packet that named this board but was refused.
@@ -93,6 +95,7 @@ impl BoardStats {
     /// The board restarted (new handshake): its sequence numbers begin again.
     pub fn board_restarted(&mut self) {
         self.sequence.restart();
+        self.rate.restart();
     }
 
     pub fn snapshot(&mut self, now_us: i64) -> BoardStatsSnapshot {
@@ -126,7 +129,8 @@ mod tests {
                 continue; // 10 % lost
             }
             assert!(b.packet(seq, 100, t).accepted());
-            b.data(t);
+            // One sample a packet, stamped on a board clock 1 s ahead of the host's.
+            b.data([1_000_000 + t as u64], t);
             if seq % 50 == 0 {
                 assert_eq!(b.packet(seq, 100, t), SeqClass::Duplicate);
             }
@@ -136,7 +140,8 @@ mod tests {
         b.battery(3.71);
         let s = b.snapshot(t + 5_000);
         assert_eq!((s.accepted, s.lost, s.duplicated, s.late), (180, 20, 4, 0));
-        // The last second holds seq 100..=199: 90 data packets (and 2 duplicates, not counted).
+        // The last second of board time holds the samples of seq 100..=199 less the lost: 90
+        // (duplicates are not counted).
         assert_eq!(s.rate_hz, 90.0);
         assert_eq!(s.rejected.get(RejectKind::BadMac), 1);
         assert_eq!(s.rejected.total(), 2);

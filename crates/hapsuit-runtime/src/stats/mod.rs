@@ -1,8 +1,8 @@
-//! What the operator is shown about the suit: per board, the packet rate, lost, duplicated, late
+//! What the operator is shown about the suit: per board, the sample rate, lost, duplicated, late
 //! and rejected packets, battery and last contact; per pipeline stage, latency percentiles.
 //!
 //! - [`sequence`]: classifying sequence numbers (new, late, duplicate, stale), with wrap.
-//! - [`rate`]: packets per second over a sliding window.
+//! - [`rate`]: a board's samples per second, on its own clock, over a sliding window.
 //! - [`reject`]: why packets were refused, counted by kind.
 //! - [`latency`]: latency histograms per stage, from a sample's arrival to the robot command.
 //! - [`board`]: all of it for one board, and its snapshot.
@@ -15,6 +15,6 @@ pub mod sequence;
 
 pub use board::{BoardStats, BoardStatsParams, BoardStatsSnapshot};
 pub use latency::{LatencyStats, Stage, StageSummary};
-pub use rate::RateMeter;
+pub use rate::SampleRate;
 pub use reject::{RejectCounters, RejectKind};
 pub use sequence::{SeqClass, SequenceTracker};
