@@ -1,6 +1,7 @@
 //! One board's clock as the host sees it: the time-sync pings in flight, the board's wrapping
 //! microsecond counter made monotonic, and the estimator of `hapsuit_core::timing` that maps it
-//! onto the pipeline clock.
+//! onto the pipeline clock. (The simulated boards' true clocks, which it is measured against, are
+//! `hapsuit_simsuit::sim_board_clock::SimBoardClock`.)
 //!
 //! The host sends a ping carrying an id at t1 and remembers it; the board answers with the id and
 //! its own receive and send times (t2, t3); the pong's arrival time is t4. Every other packet of

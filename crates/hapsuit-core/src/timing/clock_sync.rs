@@ -2,6 +2,16 @@
 //! directions (the lower-envelope method of Moon, Skelly & Towsley, "Estimation and removal of
 //! clock skew from network delay measurements", INFOCOM 1999, applied to each direction).
 //!
+//! Jitter and queueing only ever add delay, so the clock is read from the fastest datagrams, the
+//! lower envelope of the delays, never from a mean: the principle of NTP's clock filter (the
+//! minimum-delay sample, RFC 5905 §10) and of Paxson's calibration of one-way transit times
+//! (Paxson, "On calibrating measurements of packet transit times", SIGMETRICS 1998). Measured
+//! against the simulated boards' true clocks in `crates/hapsuit-simsuit/tests/clock_sync_truth`
+//! (figures in spec/protocol.md, "Clock sync"). A ping sent every 50 ms against 100 data packets
+//! a second makes the host → board envelope the sparser one and so the larger share of the
+//! offset's error; a drift taken as the mean of both envelopes' slopes was tried and was worse
+//! (up to 1.5 ms and 18 ppm in the same stepped runs), so the drift is the dense envelope's.
+//!
 //! Let θ(x) = board clock − host clock, as a function of the board's time x. Every datagram gives
 //! one bound on it:
 //! - **host → board** (a ping sent at t1 on the host, received at t2 on the board, reported in
