@@ -12,7 +12,6 @@
 //! the torso frame's heading and tilt.
 
 use nalgebra::{UnitQuaternion, Vector3};
-use std::fmt;
 
 use super::body_solver::{slerp_shortest, SensorTrack};
 use super::calibration::Calibration;
@@ -114,31 +113,19 @@ impl ArmVectors {
 }
 
 /// Why the functional calibration could not be done.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum FunctionalError {
     /// The session lists no warm-up phase.
+    #[error("session.toml: no warmup phase ([[phase]] name = \"warmup\"), which the functional calibration learns the arms from (or use the three-pose calibration)")]
     NoWarmup,
     /// No arm has sensors on all four of torso, upper arm, forearm and hand.
+    #[error("functional calibration: no arm with sensors on the torso, upper arm, forearm and hand")]
     NoArm,
     /// An arm's warm-up has no stretch of valid samples in every sensor.
+    #[error("functional calibration: the {} arm's warm-up has no stretch of samples without gaps or clipping in all four sensors", .0.name())]
     NoMotion(Side),
 }
 
-impl fmt::Display for FunctionalError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            FunctionalError::NoWarmup => f.write_str(
-                "session.toml: no warmup phase ([[phase]] name = \"warmup\"), which the functional calibration learns the arms from (or use the three-pose calibration)",
-            ),
-            FunctionalError::NoArm => f.write_str("functional calibration: no arm with sensors on the torso, upper arm, forearm and hand"),
-            FunctionalError::NoMotion(side) => {
-                write!(f, "functional calibration: the {} arm's warm-up has no stretch of samples without gaps or clipping in all four sensors", side.name())
-            }
-        }
-    }
-}
-
-impl std::error::Error for FunctionalError {}
 
 /// Where `t` falls in the sorted `times`: the index before it and the fraction to the next, if
 /// the two are at most `max_span` apart.

@@ -63,6 +63,20 @@ impl OrientationEstimator for Estimator {
         }
     }
 
+    fn set_orientation(&mut self, q_earth_sensor: &UnitQuaternion<f64>) {
+        match self {
+            Estimator::Paper(e) => e.set_orientation(q_earth_sensor),
+            Estimator::Hapsuit(e) => e.set_orientation(q_earth_sensor),
+        }
+    }
+
+    fn reset(&mut self) {
+        match self {
+            Estimator::Paper(e) => e.reset(),
+            Estimator::Hapsuit(e) => e.reset(),
+        }
+    }
+
     fn diagnostics(&self) -> Diagnostics {
         match self {
             Estimator::Paper(e) => e.diagnostics(),

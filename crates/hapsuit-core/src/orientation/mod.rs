@@ -6,6 +6,7 @@
 //!   (named settings, an unknown name is an error).
 //! - [`Estimator::update_batch`] / [`run_batch`]: whole arrays, the same computation as `update`.
 //! - [`Diagnostics`]: inputs rejected and the magnetometer calibration's state.
+//! - [`offline`]: the whole-session estimate (forward and backward passes blended).
 //! - [`paper`]: the paper's method (attitude filter eqs. (1)–(6) fed by the calibration of
 //!   eqs. (10)–(15)).
 
@@ -16,6 +17,7 @@ pub mod diagnostics;
 pub mod error;
 pub mod estimator;
 pub mod method;
+pub mod offline;
 pub mod paper;
 pub mod params;
 
@@ -43,6 +45,16 @@ pub trait OrientationEstimator {
 
     /// The current estimate `q_earth_sensor` (sensor to NWU earth frame).
     fn orientation(&self) -> UnitQuaternion<f64>;
+
+    /// Sets the estimate `q_earth_sensor`, as a state that has converged there (VQF's
+    /// `setState` for the attitude): the next samples correct it from here, without the start-up
+    /// that sets the orientation from the first sample's gravity and field. Calibrations (hard
+    /// iron, gyroscope bias) are kept.
+    fn set_orientation(&mut self, q_earth_sensor: &UnitQuaternion<f64>);
+
+    /// Back to the state the estimator was built in (VQF's `resetState`), its parameters and the
+    /// full scales it was told kept.
+    fn reset(&mut self);
 
     /// Inputs rejected so far and the calibration's state (see [`Diagnostics`]).
     fn diagnostics(&self) -> Diagnostics;

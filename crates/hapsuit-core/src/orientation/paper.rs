@@ -86,6 +86,7 @@ impl ParamSet for PaperParams {
 /// The paper's method, online.
 #[derive(Clone, Debug)]
 pub struct PaperEstimator {
+    params: PaperParams,
     attitude: PaperAttitude,
     mag_cal: Option<HardIronKalman>,
     initialised: bool,
@@ -96,6 +97,7 @@ pub struct PaperEstimator {
 impl PaperEstimator {
     pub fn new(params: PaperParams) -> Self {
         Self {
+            params,
             attitude: PaperAttitude::new(params.attitude, UnitQuaternion::identity()),
             mag_cal: params.mag_cal_enabled.then(|| HardIronKalman::new(params.mag_cal)),
             initialised: false,
@@ -183,6 +185,15 @@ impl OrientationEstimator for PaperEstimator {
 
     fn orientation(&self) -> UnitQuaternion<f64> {
         self.attitude.orientation()
+    }
+
+    fn set_orientation(&mut self, q_earth_sensor: &UnitQuaternion<f64>) {
+        self.attitude.reset(*q_earth_sensor);
+        self.initialised = true;
+    }
+
+    fn reset(&mut self) {
+        *self = Self::new(self.params);
     }
 
     fn diagnostics(&self) -> Diagnostics {

@@ -156,3 +156,29 @@ fn rejected_inputs_are_counted_and_do_not_poison_the_state() {
     assert!(d.mag_cal.unwrap().offset_ut.iter().all(|v| v.is_finite()));
     assert!(e.orientation().coords.iter().all(|v| v.is_finite()));
 }
+
+#[test]
+fn every_method_holds_a_set_orientation_and_resets_to_a_new_estimator() {
+    // A still sensor at q_true: set there, an estimator stays there (no start-up from the first
+    // sample turns it); after `reset` it starts from its next sample, as a new one does.
+    let q_true = UnitQuaternion::from_euler_angles(0.4, -0.2, 1.1);
+    let (acc, mag) = readings(&q_true, &Vector3::zeros());
+    for m in Method::ALL {
+        let mut e = build(*m, &Params::new().with(m.mag_cal_switch(), false)).unwrap();
+        e.set_orientation(&q_true);
+        assert!(e.orientation().angle_to(&q_true) < 1e-12, "{m:?}");
+        for _ in 0..200 {
+            e.update(&Vector3::zeros(), &acc, Some(&mag), 0.01);
+        }
+        assert!(e.orientation().angle_to(&q_true) < 1e-3, "{m:?}: {}", e.orientation().angle_to(&q_true));
+        e.reset();
+        let mut fresh = build(*m, &Params::new().with(m.mag_cal_switch(), false)).unwrap();
+        let q_other = UnitQuaternion::from_euler_angles(-0.3, 0.5, -2.0);
+        let (acc2, mag2) = readings(&q_other, &Vector3::zeros());
+        e.update(&Vector3::zeros(), &acc2, Some(&mag2), 0.01);
+        fresh.update(&Vector3::zeros(), &acc2, Some(&mag2), 0.01);
+        assert!(e.orientation().angle_to(&fresh.orientation()) < 1e-12, "{m:?}");
+        assert!(e.orientation().angle_to(&q_other) < 0.01, "{m:?}");
+        assert_eq!(e.diagnostics().samples, 1);
+    }
+}

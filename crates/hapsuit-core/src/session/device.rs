@@ -20,7 +20,7 @@ pub struct DeviceSettings {
 }
 
 /// 1.5 LSB of 16-bit quantisation of `range`: how near full scale a clipped reading lies.
-fn full_scale_margin(range: f64) -> f64 {
+pub(crate) fn full_scale_margin(range: f64) -> f64 {
     1.5 * range / 32768.0
 }
 

@@ -42,6 +42,13 @@ impl Heading {
         self.readings = 0.0;
     }
 
+    /// Starts with no turn, as if one reading had pointed north (`HapsuitFilter::set_orientation`):
+    /// the next readings are averaged with it.
+    pub fn start_north(&mut self) {
+        self.q_earth_tilt = UnitQuaternion::identity();
+        self.readings = 1.0;
+    }
+
     /// Feeds the calibrated field in T, with the recovery time constant when `recovering`;
     /// returns the heading error it corrected [rad] (before the correction).
     #[inline]

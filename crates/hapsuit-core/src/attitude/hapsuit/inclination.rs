@@ -88,6 +88,15 @@ impl Inclination {
         self.saturation_enabled && acc_m_s2.amax() >= self.saturation_limit_m_s2
     }
 
+    /// Starts as a correction that has seen gravity vertical for ever (the strapdown frame set
+    /// level, `HapsuitFilter::set_orientation`), the low-pass's state that of steps of `dt_s`.
+    pub fn start_level(&mut self, dt_s: f64) {
+        self.q_tilt_inertial = UnitQuaternion::identity();
+        self.acc_lp_inertial.start_at(&Vector3::new(0.0, 0.0, crate::frames::GRAVITY_M_S2), dt_s);
+        self.saturated_since_correction = false;
+        self.started = true;
+    }
+
     /// Whether the first correction (which sets the inclination) has been made.
     pub fn started(&self) -> bool {
         self.started

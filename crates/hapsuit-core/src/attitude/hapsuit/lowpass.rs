@@ -88,6 +88,13 @@ impl Lowpass2 {
         self.dt_s = dt_s;
     }
 
+    /// Restarts as a filter that has seen `x` for ever in steps of `dt_s`.
+    pub fn start_at(&mut self, x: &Vector3<f64>, dt_s: f64) {
+        self.started = false;
+        self.resteady = false;
+        self.update(x, dt_s);
+    }
+
     /// Changes the time constant [s] (a recovering filter forgets faster). The state restarts as
     /// that of a filter that has seen its last output for ever, so the output does not jump (the
     /// old state does not fit the new coefficients).

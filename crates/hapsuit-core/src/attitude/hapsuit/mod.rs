@@ -118,7 +118,7 @@ impl HapsuitFilter {
             recovering: false,
             gyr_clipped_before: false,
             check_rotation: false,
-            rest: rest::RestDetector::new(&params),
+            rest: rest::RestDetector::new(&params.rest()),
             bias: gyro_bias::GyroBias::new(&params),
             inclination: inclination::Inclination::new(&params),
             heading: heading::Heading::new(&params),
@@ -267,6 +267,21 @@ impl OrientationEstimator for HapsuitFilter {
 
     fn orientation(&self) -> UnitQuaternion<f64> {
         self.q_earth_inertial * self.q_inertial_sensor
+    }
+
+    /// The strapdown frame is set to `q_earth_sensor` and the corrections to none, with
+    /// inclination and heading started as if they had averaged readings that agree with it
+    /// (gravity vertical, one reading's weight of the field pointing north).
+    fn set_orientation(&mut self, q_earth_sensor: &UnitQuaternion<f64>) {
+        self.q_inertial_sensor = *q_earth_sensor;
+        self.inclination.start_level(CORRECTION_PERIOD_S);
+        self.heading.start_north();
+        self.update_q_earth_inertial();
+    }
+
+    /// Back to a new filter of its parameters (the full scales it was told among them).
+    fn reset(&mut self) {
+        *self = Self::new(self.params);
     }
 
     /// The rotation over the next sample is not known: the field model starts again from the

@@ -146,6 +146,19 @@ impl HapsuitParams {
         hard_iron_relearn_s: 2.0,
         hard_iron_excitation_min: 0.1,
     };
+
+    /// The rest detector's thresholds (`rest::RestDetector`).
+    pub fn rest(&self) -> super::rest::RestParams {
+        super::rest::RestParams {
+            tau_s: self.rest_tau_s,
+            gyr_rad_s: self.rest_gyr_rad_s,
+            acc_m_s2: self.rest_acc_m_s2,
+            // The filter does not know its bias, and its deviation tests catch a turn.
+            gyr_max_rad_s: f64::INFINITY,
+            gravity_tol_m_s2: f64::INFINITY,
+            min_s: self.rest_min_s,
+        }
+    }
 }
 
 impl Default for HapsuitParams {
