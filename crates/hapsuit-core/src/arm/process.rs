@@ -12,7 +12,7 @@ use super::functional::{fit_arm_vectors, ArmVectors, FunctionalError, Functional
 use super::model::Pose;
 use super::segment::{Segment, Side};
 use crate::magcal::{fit_sphere, SphereFit, SphereFitParams};
-use crate::orientation::offline::{self, OfflineSettings, Readings, SmoothParams};
+use crate::orientation::offline::{self, OfflineSettings, PassSettings, Readings, SmoothParams};
 use crate::orientation::{Diagnostics, Method, OrientationError, Params};
 use crate::session::arms_csv::ArmRow;
 use crate::session::imu_csv::ImuSeries;
@@ -169,11 +169,7 @@ fn estimate_sensor(s: &ImuSeries, segment: Segment, meta: &SessionMeta, params: 
     let t0 = s.t_us.first().copied().unwrap_or(0);
     let start_window_us = meta.phase("still").map(|p| (p.start_us, p.end_us)).unwrap_or((t0, t0 + 500_000));
     let settings = OfflineSettings {
-        method: params.method,
-        params: &main_params,
-        mag_offset_ut: offset,
-        nominal_dt_s: 1.0 / params.solver.rate_hz,
-        gap_s: params.smooth_gap_s,
+        pass: PassSettings { method: params.method, params: &main_params, mag_offset_ut: offset, nominal_dt_s: 1.0 / params.solver.rate_hz, gap_s: params.smooth_gap_s },
         start_window_us,
         smooth: params.smooth.then_some(SmoothParams { settle_s: params.smooth_settle_s, rest: SmoothParams::REST }),
     };

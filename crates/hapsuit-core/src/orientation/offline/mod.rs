@@ -13,15 +13,16 @@ pub mod hermite;
 pub mod pass;
 pub mod readings;
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::UnitQuaternion;
 
 pub use readings::Readings;
 
 use crate::arm::slerp_shortest;
 use crate::attitude::hapsuit::rest::{rest_mask, RestParams};
-use pass::{run_pass, PassSettings, Start};
+pub use pass::PassSettings;
+use pass::{run_pass, Start};
 
-use super::{Diagnostics, Method, OrientationError, Params};
+use super::{Diagnostics, OrientationError};
 
 /// The backward pass and the blend.
 #[derive(Clone, Copy, Debug)]
@@ -48,16 +49,9 @@ impl SmoothParams {
     };
 }
 
-/// What the estimate starts from and how it runs.
+/// What the estimate runs, starts from and blends.
 pub struct OfflineSettings<'a> {
-    pub method: Method,
-    pub params: &'a Params,
-    /// Taken off every magnetometer reading [µT].
-    pub mag_offset_ut: Vector3<f64>,
-    /// The sampling interval [s].
-    pub nominal_dt_s: f64,
-    /// A gap between samples longer than this may lose the rotation; smoothing, it loses track [s].
-    pub gap_s: f64,
+    pub pass: PassSettings<'a>,
     /// The window [µs] whose mean readings (at rest) set the forward pass's first orientation,
     /// rather than its first sample, which may lack a magnetometer reading (its heading would then
     /// be arbitrary, and a slow filter takes minutes to turn it round) or fall in a start-up
@@ -70,18 +64,10 @@ pub struct OfflineSettings<'a> {
 /// The orientation `q_earth_sensor` at every sample of `r`, and the forward pass's diagnostics.
 pub fn estimate(r: &Readings, s: &OfflineSettings<'_>) -> Result<(Vec<UnitQuaternion<f64>>, Diagnostics), OrientationError> {
     let mask = s.smooth.map(|p| rest_mask(&p.rest, &r.t_us, &r.gyr, &r.acc));
-    let pass = PassSettings {
-        method: s.method,
-        params: s.params,
-        mag_offset_ut: s.mag_offset_ut,
-        nominal_dt_s: s.nominal_dt_s,
-        lost_gap_us: (s.gap_s * 1e6) as i64,
-        rest: mask.as_deref(),
-    };
-    let (acc, mag) = r.mean_between(s.start_window_us.0, s.start_window_us.1, &s.mag_offset_ut);
-    let (fwd, diagnostics) = run_pass(r, &pass, false, Start::Readings(acc, acc.and(mag)))?;
+    let (acc, mag) = r.mean_between(s.start_window_us.0, s.start_window_us.1, &s.pass.mag_offset_ut);
+    let (fwd, diagnostics) = run_pass(r, &s.pass, mask.as_deref(), false, Start::Readings(acc, acc.and(mag)))?;
     let Some(smooth) = s.smooth else { return Ok((fwd.q, diagnostics)) };
-    let (bwd, _) = run_pass(r, &pass, true, Start::Track(&fwd))?;
+    let (bwd, _) = run_pass(r, &s.pass, mask.as_deref(), true, Start::Track(&fwd))?;
     let q = (0..fwd.q.len())
         .map(|i| {
             let w_forward = forward_weight((fwd.age_s[i], fwd.lost[i]), (bwd.age_s[i], bwd.lost[i]), smooth.settle_s);

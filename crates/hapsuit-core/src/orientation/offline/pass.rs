@@ -31,7 +31,7 @@ pub struct Track {
     pub lost: Vec<bool>,
 }
 
-/// How a pass treats what it could not follow.
+/// The estimator a pass runs and its inputs' corrections.
 pub struct PassSettings<'a> {
     pub method: Method,
     pub params: &'a Params,
@@ -39,11 +39,9 @@ pub struct PassSettings<'a> {
     pub mag_offset_ut: Vector3<f64>,
     /// The sampling interval [s], the step across lost samples.
     pub nominal_dt_s: f64,
-    /// A gap between samples longer than this [µs] may lose the rotation.
-    pub lost_gap_us: i64,
-    /// With the rest mask (offline smoothing): a clipped rate or a gap loses track, and a pass
-    /// that lost track starts again at the next rest.
-    pub rest: Option<&'a [bool]>,
+    /// A gap between samples longer than this may lose the rotation; with a rest mask, it loses
+    /// track [s].
+    pub gap_s: f64,
 }
 
 /// Sets the estimator's orientation from mean readings at rest, which measure gravity and the
@@ -54,8 +52,11 @@ fn start_from_readings(est: &mut Estimator, acc: &Option<Vector3<f64>>, mag: &Op
     }
 }
 
-/// The estimator over every sample of `r`, forward or `backward`.
-pub fn run_pass(r: &Readings, s: &PassSettings<'_>, backward: bool, start: Start<'_>) -> Result<(Track, Diagnostics), OrientationError> {
+/// The estimator over every sample of `r`, forward or `backward`. With the `rest` mask (offline
+/// smoothing): a clipped rate or a gap loses track, and a pass that lost track starts again at the
+/// next rest.
+pub fn run_pass(r: &Readings, s: &PassSettings<'_>, rest: Option<&[bool]>, backward: bool, start: Start<'_>) -> Result<(Track, Diagnostics), OrientationError> {
+    let lost_gap_us = (s.gap_s * 1e6) as i64;
     let mut est = build(s.method, s.params)?;
     est.set_full_scale(r.device.gyro_range_rad_s, r.device.accel_range_m_s2);
     let n = r.len();
@@ -85,12 +86,12 @@ pub fn run_pass(r: &Readings, s: &PassSettings<'_>, backward: bool, start: Start
     for k in 0..n {
         let i = idx(k);
         let dt_s = if k > 0 { time(k) - time(k - 1) } else { s.nominal_dt_s };
-        if let Some(mask) = s.rest {
+        if let Some(mask) = rest {
             // A clipped rate loses part of the rotation (even reconstructed, see `Readings`); a gap
             // bridged by the rate curve loses less, but the pass's run starts again there.
             if r.gyro_saturated[i] {
                 lost_at = Some(time(k));
-            } else if k > 0 && dt_s * 1e6 > s.lost_gap_us as f64 {
+            } else if k > 0 && dt_s * 1e6 > lost_gap_us as f64 {
                 good_since = time(k);
                 if let Some(t) = lost_at.as_mut() {
                     *t = time(k);
@@ -109,7 +110,7 @@ pub fn run_pass(r: &Readings, s: &PassSettings<'_>, backward: bool, start: Start
         // A clipped rate, or a long gap in fast motion: the rotation over this step is not fully
         // known. Any other long gap: it may not be (a fast move may hide in it; the rate curve
         // bridges a calm one well).
-        if k > 0 && dt_s * 1e6 > s.lost_gap_us as f64 {
+        if k > 0 && dt_s * 1e6 > lost_gap_us as f64 {
             if rate(k - 1).norm().max(rate(k).norm()) * dt_s > LOST_GAP_TURN_RAD {
                 est.rotation_unknown();
             } else {
