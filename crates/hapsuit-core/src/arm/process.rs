@@ -62,7 +62,13 @@ pub fn offline_settings(method: Method) -> Params {
         // The gyroscope bias is the still phase's (`still_bias`); the filter's own estimate at
         // rest is off, as it takes a torso turning slowly about the vertical (gravity unchanged in
         // the sensor frame, the rate steady) for rest and its rate for bias.
-        Method::Hapsuit => Params::new().with("hard_iron_from_power_on", true).with("rest_bias_enabled", false),
+        // The heading follows the field with τ = 6 s (online 15 s): offline the hard iron comes
+        // from the whole session's sphere, so the field is trusted more, and the gyroscopes'
+        // scale errors (a few %) turn the heading in the warm-up's fast turns. MuJoCo tuning
+        // subjects 0-19, functional geometry, wrist RMS median: reach 4.23 -> 3.89, circle
+        // 5.23 -> 4.32, mixed 5.29 -> 5.09, fast 7.07 -> 7.12, fast wide 3.70 -> 3.31 cm
+        // (docs/offline-processing.md).
+        Method::Hapsuit => Params::new().with("hard_iron_from_power_on", true).with("rest_bias_enabled", false).with("tau_mag_s", 6.0),
     }
 }
 
