@@ -20,7 +20,7 @@ use hapsuit_proto::{
 };
 use hapsuit_runtime::pipeline::boards::{haptic_board, imu_board};
 use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
-use hapsuit_runtime::recording::markers::{self, SceneShapes};
+use hapsuit_runtime::recording::markers::SceneShapes;
 use hapsuit_runtime::recording::{Recorder, RecorderOptions};
 use hapsuit_sim::imu::exact::{EarthField, ExactSample};
 use hapsuit_sim::imu::mpu9250::{ErrorModel, SensorErrors};
@@ -275,7 +275,7 @@ impl PySteppedSuit {
     fn record_scene(&mut self, t_us: i64) -> PyResult<()> {
         let (Some(shapes), Some(rec)) = (&self.scene, self.pipeline.recorder.as_mut()) else { return Ok(()) };
         let objects: Vec<_> = self.pipeline.backend.objects().into_iter().map(|(name, p, held)| (name, p, held.is_some())).collect();
-        markers::write_scene(rec, t_us, shapes, &objects).map_err(value_error)
+        rec.scene(t_us, shapes, &objects).map_err(value_error)
     }
 
     /// The host's packets of this tick delivered to the boards: pings answered (the pong reaches

@@ -10,6 +10,7 @@ use hapsuit_proto::ImuSettings;
 
 use super::super::calibrate::Phase;
 use super::super::observer::{Observed, Operator, TickRecord};
+use crate::recording::markers::{self, SceneShapes};
 use crate::recording::{Recorder, RecordingError};
 
 pub struct RecordingObserver {
@@ -25,6 +26,13 @@ impl RecordingObserver {
         super::params(&mut recorder, t_us, params_json)?;
         recorder.robot_description(t_us, urdf_text)?;
         Ok(Self { recorder, settings: [None; 7], status: None, phase_after_tick: Phase::Idle })
+    }
+
+    /// The robot world's table and objects as markers at `t_us` (`recording::markers`), for a
+    /// harness that knows their shapes (the study's stepped trials); not a pipeline event, since
+    /// the pipeline knows the objects' places but not their shapes.
+    pub fn scene(&mut self, t_us: i64, shapes: &SceneShapes, objects: &[(String, [f64; 3], bool)]) -> Result<(), RecordingError> {
+        markers::write_scene(&mut self.recorder, t_us, shapes, objects)
     }
 
     /// Ends the recording: its final path.
