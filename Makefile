@@ -178,7 +178,7 @@ flash flash-dry-run: firmware
 # --- faults from outside the pipeline (issue 21): hapsuit sim-suit → hapsuit fault-proxy → the demo's
 # pipeline. `make test` runs two cells (python/tests/test_fault_matrix.py); test-faults runs every cell
 # (about a minute each); soak: every cell, then 30 minutes at real time with RSS and latency checked
-# flat, then the clock sync against the boards' true clocks through the proxy
+# flat (slopes; samples in out/soak.json, plotted in out/soak.png), then the clock sync against the boards' true clocks through the proxy
 # (crates/hapsuit-simsuit/tests/clock_sync_truth.rs; it does not meet issue 21's bounds yet, so it
 # runs last: its failure does not keep the cells from running).
 SOAK_MINUTES ?= 30
@@ -188,5 +188,5 @@ test-faults: install
 	$(PY) -m hapsuit.fault_matrix --json out/fault_matrix.json
 soak: install
 	@mkdir -p out
-	$(PY) -m hapsuit.fault_matrix --soak-minutes $(SOAK_MINUTES) --json out/soak.json
+	$(PY) -m hapsuit.fault_matrix --soak-minutes $(SOAK_MINUTES) --json out/soak.json --plot out/soak.png
 	cargo test --release -p hapsuit-simsuit --test clock_sync_truth -- --ignored --nocapture

@@ -17,8 +17,13 @@ checks, from outside:
 - nothing crashes (suit, proxy and pipeline end cleanly).
 
 ``python -m hapsuit.fault_matrix [CELL ...]`` runs cells (default: all) and prints a table;
-``--soak-minutes N`` adds a run of N minutes at real time with memory (RSS) and latency sampled
-and checked flat (``make soak``).
+``--soak-minutes N`` adds a run of N minutes at real time under every fault at once, with memory
+(RSS of the pipeline, proxy and suit) and latency sampled every second and judged flat
+(``soak_verdict``: least-squares RSS slopes after the first fifth, the latency's end against its
+start), ``--plot PNG`` drawing them over time (``make soak``).
+
+The simulated operator watches the robot (``hapsuit.sight``: the suit's ``--see-stdin``): after a
+hold it goes back to where it sees the gripper and objects, not where it remembers them.
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ from pathlib import Path
 
 from hapsuit.commands.demo import demo_pipeline
 from hapsuit.robot import assets_dir
+from hapsuit.sight import Eyes
 
 SCENE = assets_dir() / "scenes" / "pick_place.toml"
 # The simulated suit's longest run without --duration-s (spec/sim-suit.md) [s of its clock].
@@ -99,9 +105,10 @@ def _rss_kib(pid: int | str = "self") -> int:
     return 0
 
 
-def _hold_after_blackout(pipe, proxy, before: dict, clock_scale: float) -> dict:
+def _hold_after_blackout(pipe, proxy, before: dict, clock_scale: float, eyes: Eyes) -> dict:
     """Stops the data (the proxy's blackout) and watches the pipeline hold: the hold's first tick
-    against the newest sample it had, and the commanded joints after it."""
+    against the newest sample it had, and the commanded joints after it (the operator watching
+    the robot meanwhile)."""
     proxy.stdin.write("blackout\n")
     proxy.stdin.flush()
     snaps = []
@@ -110,6 +117,7 @@ def _hold_after_blackout(pipe, proxy, before: dict, clock_scale: float) -> dict:
     deadline = time.monotonic() + BLACKOUT_S / clock_scale
     while time.monotonic() < deadline:
         snaps.append(pipe.snapshot())
+        eyes.look(snaps[-1])
         time.sleep(0.005)
     held = [s for s in snaps if s["hold"] is not None]
     if not held:
@@ -155,21 +163,24 @@ def run_cell(name: str, spec: dict, *, seed: int = 1, clock_scale: float = 1.5, 
             return result
         port = line.strip().rsplit(":", 1)[1]
         suit_cmd = cli + ["sim-suit", "--key", str(key_file), "--port", port, "--seed", str(seed),
-                          "--clock-scale", str(clock_scale), "--scene", str(SCENE), "--truth", str(truth)]
+                          "--clock-scale", str(clock_scale), "--scene", str(SCENE), "--truth", str(truth), "--see-stdin"]
         if duration_s:
             suit_cmd += ["--duration-s", str(duration_s)]
-        suit = subprocess.Popen(suit_cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        suit = subprocess.Popen(suit_cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        # The operator watches the robot (spec/sim-suit.md, "Sight").
+        eyes = Eyes(suit)
         t0, calibrated_s, hold, next_sample = time.monotonic(), None, None, 0.0
         while suit.poll() is None:
             if time.monotonic() > give_up:
                 result.failures.append(f"the suit did not end within {suit_s:.0f} s of its clock")
                 return result
             s = pipe.snapshot()
+            eyes.look(s)
             if calibrated_s is None and s["calibration"]["phase"] == "done":
                 calibrated_s = (time.monotonic() - t0) * clock_scale
             placed = sum(1 for o in s["objects"] if o.get("success"))
             if hold is None and placed == len(s["objects"]) and not duration_s:
-                hold = _hold_after_blackout(pipe, proxy, s, clock_scale)
+                hold = _hold_after_blackout(pipe, proxy, s, clock_scale, eyes)
                 proxy.stdin.write("resume\n")
                 proxy.stdin.flush()
             if sample is not None and time.monotonic() >= next_sample:
@@ -255,42 +266,106 @@ def _check(result: CellResult, final: dict, report: dict, proxied: dict, hold: d
         fail(f"{dropped} dropped as duplicates, but {must_drop} replays and duplicates were sent")
 
 
-def soak(minutes: float, seed: int = 1) -> CellResult:
+# The soak's verdict: flat when, after its first fifth (start-up, calibration, the task), each
+# process's RSS grows by at most this much per 10 minutes (least squares) [KiB] — a leak of 16
+# bytes per 100 Hz tick is 940 KiB per 10 min — ...
+RSS_SLOPE_MAX_KIB_PER_10MIN = 1024.0
+# ... the pipeline's cumulative arrival-to-command p99 at the end is within 2x (+1 ms) of its value
+# a fifth of the way in, and the newest sample's age at the pipeline (median per fifth) grows by
+# at most this much from the second fifth to the last [ms].
+AGE_GROWTH_MAX_MS = 5.0
+
+
+def _slope_per_10min(t_s: list[float], y: list[float]) -> float:
+    """Least-squares slope of y over t, per 10 minutes."""
+    n = len(t_s)
+    mt, my = sum(t_s) / n, sum(y) / n
+    var = sum((t - mt) ** 2 for t in t_s)
+    return 600.0 * sum((t - mt) * (v - my) for t, v in zip(t_s, y)) / var if var > 0 else 0.0
+
+
+def soak_verdict(samples: list[dict]) -> tuple[list[str], dict]:
+    """Failures and figures of a soak's samples (one a second: t_s, rss_kib per process, the
+    cumulative arrival-to-command (count, p50, p99, max) [us], the newest sample's age [ms])."""
+    failures, figures = [], {}
+    n = len(samples)
+    if n < 50:
+        return [f"only {n} samples"], figures
+    fifth = n // 5
+    late = samples[fifth:]
+    for proc in samples[0]["rss_kib"]:
+        rows = [(r["t_s"], r["rss_kib"][proc]) for r in late if proc in r["rss_kib"]]
+        slope = _slope_per_10min([a for a, _ in rows], [b for _, b in rows])
+        figures[f"rss_{proc}_kib"] = (samples[fifth]["rss_kib"].get(proc), samples[-1]["rss_kib"].get(proc))
+        figures[f"rss_{proc}_kib_per_10min"] = round(slope, 1)
+        if slope > RSS_SLOPE_MAX_KIB_PER_10MIN:
+            failures.append(f"{proc}: RSS grows {slope:.0f} KiB per 10 min (at most {RSS_SLOPE_MAX_KIB_PER_10MIN:.0f})")
+    lat = [r["latency_us"] for r in samples if r["latency_us"]]
+    if lat:
+        p99_early, p99_end = lat[len(lat) // 5][2], lat[-1][2]
+        figures["arrival_to_command_p99_us"] = (p99_early, p99_end)
+        if p99_end > 2 * max(p99_early, 1000):
+            failures.append(f"arrival-to-command p99 grew from {p99_early} to {p99_end} us")
+    ages = [[r["age_ms"] for r in part if r["age_ms"] is not None] for part in (samples[fifth:2 * fifth], samples[-fifth:])]
+    if all(ages):
+        med = [sorted(a)[len(a) // 2] for a in ages]
+        figures["newest_sample_age_ms"] = (round(med[0], 1), round(med[1], 1))
+        if med[1] > med[0] + AGE_GROWTH_MAX_MS:
+            failures.append(f"the newest sample's age grew from {med[0]:.1f} to {med[1]:.1f} ms")
+    return failures, figures
+
+
+def plot_soak(samples: list[dict], path: Path) -> None:
+    """RSS per process and the latency over the soak, one panel each."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t_min = [r["t_s"] / 60.0 for r in samples]
+    fig, (a, b) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for proc in samples[0]["rss_kib"]:
+        a.plot(t_min, [r["rss_kib"].get(proc, float("nan")) / 1024.0 for r in samples], label=proc)
+    a.set_ylabel("RSS [MiB]")
+    a.legend()
+    b.plot(t_min, [r["latency_us"][2] / 1e3 if r["latency_us"] else float("nan") for r in samples], label="arrival to command, cumulative p99")
+    b.plot(t_min, [r["latency_us"][1] / 1e3 if r["latency_us"] else float("nan") for r in samples], label="arrival to command, cumulative p50")
+    b.plot(t_min, [r["age_ms"] if r["age_ms"] is not None else float("nan") for r in samples], ".", ms=2, label="newest sample's age")
+    b.set_ylabel("[ms]")
+    b.set_xlabel("time [min]")
+    b.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def soak(minutes: float, seed: int = 1, plot: Path | None = None) -> CellResult:
     """`minutes` of the whole chain at real time under every fault at once, RSS of the three
-    processes and the pipeline's latency sampled every second: flat when the last fifth's RSS is
-    within 10 % (+ 8 MiB) of the second fifth's and the cumulative p99 of arrival-to-command at the
-    end within 2× of its value a fifth of the way in."""
+    processes and the pipeline's latency sampled every second, judged by `soak_verdict`; the
+    samples in the result's figures, and plotted to `plot`."""
     samples: list[dict] = []
+    t0 = time.monotonic()
 
     def sample(pipe, pids):
         s = pipe.snapshot()
-        row = {"t": time.monotonic(), "rss_kib": {"pipeline": _rss_kib()}}
+        row = {"t_s": round(time.monotonic() - t0, 2), "rss_kib": {"pipeline": _rss_kib()}}
         for name, pid in pids.items():
             try:
                 row["rss_kib"][name] = _rss_kib(pid)
             except OSError:
                 pass
         row["latency_us"] = s["latency_us"].get("arrival_to_command")
+        ages = sorted(x["age_s"] for x in s["sensors"] if x["age_s"] is not None)
+        row["age_ms"] = round(ages[len(ages) // 2] * 1e3, 2) if ages else None
         samples.append(row)
 
     result = run_cell("soak", CELLS["everything"], seed=seed, clock_scale=1.0, duration_s=minutes * 60.0, sample=sample)
-    n = len(samples)
-    if n < 50:
-        result.failures.append(f"only {n} samples")
-        return result
-    fifth = n // 5
-    for proc in samples[0]["rss_kib"]:
-        early = max(r["rss_kib"].get(proc, 0) for r in samples[fifth:2 * fifth])
-        late = max(r["rss_kib"].get(proc, 0) for r in samples[-fifth:])
-        result.figures[f"rss_{proc}_kib"] = (early, late)
-        if late > early * 1.10 + 8192:
-            result.failures.append(f"{proc}: RSS grew from {early} to {late} KiB")
-    lat = [r["latency_us"] for r in samples if r["latency_us"]]
-    if lat:
-        p99_early, p99_end = lat[len(lat) // 5][2], lat[-1][2]
-        result.figures["arrival_to_command_p99_us"] = (p99_early, p99_end)
-        if p99_end > 2 * max(p99_early, 1000):
-            result.failures.append(f"arrival-to-command p99 grew from {p99_early} to {p99_end} µs")
+    failures, figures = soak_verdict(samples)
+    result.failures += failures
+    result.figures.update(figures)
+    result.figures["samples"] = samples
+    if plot is not None and samples:
+        plot_soak(samples, plot)
     return result
 
 
@@ -301,7 +376,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--clock-scale", type=float, default=1.5)
     ap.add_argument("--soak-minutes", type=float, default=0.0, help="then a run this long at real time (make soak: 30)")
-    ap.add_argument("--json", metavar="FILE", help="write every cell's result here")
+    ap.add_argument("--json", metavar="FILE", help="write every cell's result here (the soak's samples too)")
+    ap.add_argument("--plot", metavar="PNG", help="plot the soak's RSS and latency here")
     args = ap.parse_args(argv)
     names = QUICK if args.quick else (args.cells or list(CELLS))
     unknown = [n for n in names if n not in CELLS]
@@ -317,8 +393,8 @@ def main(argv: list[str] | None = None) -> int:
               + "".join(f"\n    {f}" for f in r.failures), flush=True)
         results.append(r)
     if args.soak_minutes > 0:
-        r = soak(args.soak_minutes, args.seed)
-        print(f"soak {args.soak_minutes:g} min: {'ok' if r.ok else 'FAIL'} {json.dumps({k: v for k, v in r.figures.items() if k.startswith(('rss', 'arrival'))})}"
+        r = soak(args.soak_minutes, args.seed, Path(args.plot) if args.plot else None)
+        print(f"soak {args.soak_minutes:g} min: {'ok' if r.ok else 'FAIL'} {json.dumps({k: v for k, v in r.figures.items() if k.startswith(('rss', 'arrival', 'newest'))})}"
               + "".join(f"\n    {f}" for f in r.failures), flush=True)
         results.append(r)
     if args.json:

@@ -100,3 +100,30 @@ def test_the_proxy_takes_the_settings_it_is_given_and_accounts_for_every_directi
     assert set(report["to_host"]) == {"received", "forwarded", "lost", "lost_in_bursts", "duplicated", "reordered", "blacked_out"}
     assert set(report["attacks"]) == {"replay", "bit_flip", "wrong_key", "random", "flood"}
     assert report["duration_s"] >= 0.049  # it runs its duration (at least; a stall may add to it)
+
+
+def _soak_samples(minutes: float, rss_kib_per_s: float, age_ms_per_s: float = 0.0) -> list[dict]:
+    """A soak's samples, one a second: RSS from 200 MiB growing by `rss_kib_per_s` after a minute
+    of start-up growth, a steady latency, the newest sample's age 8 ms growing by `age_ms_per_s`."""
+    rows = []
+    for k in range(int(minutes * 60)):
+        start_up = min(k, 60) * 100.0
+        rows.append({"t_s": float(k), "rss_kib": {"pipeline": 204800 + start_up + rss_kib_per_s * k + (k % 7) * 50},
+                     "latency_us": (100 * k, 900, 2500, 4000), "age_ms": 8.0 + age_ms_per_s * k + (k % 5)})
+    return rows
+
+
+def test_the_soak_is_judged_flat_by_slopes_after_its_start_not_by_its_start_up():
+    failures, figures = fault_matrix.soak_verdict(_soak_samples(5, 0.0))
+    assert failures == [], failures
+    assert abs(figures["rss_pipeline_kib_per_10min"]) < 100, figures
+    # A leak of 16 bytes per 100 Hz tick: 1.6 KiB/s, 940 KiB per 10 minutes, is under the bound;
+    # twice that is not; a latency that creeps up 2 ms a minute is caught.
+    assert fault_matrix.soak_verdict(_soak_samples(5, 1.6))[0] == []
+    assert "RSS grows" in fault_matrix.soak_verdict(_soak_samples(5, 3.2))[0][0]
+    assert "age grew" in fault_matrix.soak_verdict(_soak_samples(5, 0.0, age_ms_per_s=2.0 / 60))[0][0]
+
+
+def test_the_soak_plot_is_drawn(tmp_path):
+    fault_matrix.plot_soak(_soak_samples(1, 0.0), tmp_path / "soak.png")
+    assert (tmp_path / "soak.png").stat().st_size > 1000

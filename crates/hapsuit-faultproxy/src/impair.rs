@@ -1,4 +1,6 @@
-//! One direction's network: per datagram, how many copies arrive and after what delay.
+//! One direction's network: per datagram, how many copies arrive and after what delay. The one
+//! impairment model: the proxy's both ways, and the simulated suit's own sender side
+//! (`hapsuit sim-suit --loss ...`, hapsuit-simsuit's run loop).
 
 use rand::RngExt;
 use serde::{Deserialize, Serialize};

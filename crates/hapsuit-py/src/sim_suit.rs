@@ -10,8 +10,9 @@ use std::time::Duration;
 use hapsuit_proto::SuitKey;
 use hapsuit_runtime::clock::Clock;
 use hapsuit_sim::imu::mpu9250::ErrorModel;
-use hapsuit_simsuit::impair::Impairments;
+use hapsuit_faultproxy::impair::Impairment;
 use hapsuit_simsuit::scene::Scene;
+use hapsuit_simsuit::sight::{RobotView, Window};
 use hapsuit_simsuit::world::WorldConfig;
 use hapsuit_simsuit::{run, SuitConfig, SuitReport};
 use pyo3::exceptions::PyValueError;
@@ -39,7 +40,7 @@ fn report_dict<'py>(py: Python<'py>, r: &SuitReport) -> PyResult<Bound<'py, PyDi
         e.set_item("clock_drift_ppm", b.clock.drift_ppm)?;
         e.set_item("samples", b.samples)?;
         e.set_item("data_packets", b.data_packets)?;
-        e.set_item("offered", b.net.offered)?;
+        e.set_item("offered", b.net.received)?;
         e.set_item("lost", b.net.lost)?;
         e.set_item("lost_in_bursts", b.net.lost_in_bursts)?;
         e.set_item("duplicated", b.net.duplicated)?;
@@ -54,11 +55,32 @@ fn report_dict<'py>(py: Python<'py>, r: &SuitReport) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
+/// What the operator sees of the robot, read from standard input: one [`RobotView`] per line of
+/// JSON (spec/sim-suit.md, "Sight"), on its own thread. A line that is not one ends the reading,
+/// said on standard error (the operator goes on unseeing).
+fn look_through_stdin() -> Window {
+    let window = Window::default();
+    let shown = window.clone();
+    std::thread::spawn(move || {
+        for (n, line) in std::io::stdin().lines().enumerate() {
+            let Ok(line) = line else { return };
+            match serde_json::from_str::<RobotView>(&line) {
+                Ok(view) => shown.show(view),
+                Err(e) => {
+                    eprintln!("hapsuit sim-suit: standard input, line {}: not a view of the robot: {e}", n + 1);
+                    return;
+                }
+            }
+        }
+    });
+    window
+}
+
 /// Runs the simulated suit against the host at `host:port` and returns its report (a dict).
 #[pyfunction]
 #[pyo3(signature = (*, host, port, key, scene_toml, urdf_text, seed = 1, clock_scale = 1.0, duration_s = None,
     loss = 0.0, burst_per_s = 0.0, burst_ms = 50.0, jitter_ms = 0.0, reorder = 0.0, reorder_ms = 25.0, duplicate = 0.0,
-    clock_offset_ms = 5000.0, drift_ppm = 50.0, errors = "paper", truth = None))]
+    clock_offset_ms = 5000.0, drift_ppm = 50.0, errors = "paper", truth = None, see_stdin = false))]
 #[allow(clippy::too_many_arguments)]
 fn sim_suit<'py>(
     py: Python<'py>,
@@ -81,6 +103,7 @@ fn sim_suit<'py>(
     drift_ppm: f64,
     errors: &str,
     truth: Option<PathBuf>,
+    see_stdin: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let key: [u8; 32] = key.try_into().map_err(|_| PyValueError::new_err(format!("key: expected 32 bytes, got {}", key.len())))?;
     let host: SocketAddr = (host, port)
@@ -106,10 +129,11 @@ fn sim_suit<'py>(
         host,
         key: SuitKey::from_bytes(key),
         duration_s,
-        impairments: Impairments { loss, burst_per_s, burst_ms, jitter_ms, reorder, reorder_ms, duplicate },
+        impairments: Impairment { loss, burst_per_s, burst_ms, jitter_ms, reorder, reorder_ms, duplicate, delay_ms: 0.0 },
         truth,
+        sight: see_stdin.then(look_through_stdin),
     };
-    config.impairments.validate().map_err(PyValueError::new_err)?;
+    config.impairments.validate("network").map_err(PyValueError::new_err)?;
     let clock = Clock::scaled(clock_scale).map_err(value_error)?;
     let stop = Arc::new(AtomicBool::new(false));
     let thread_stop = stop.clone();

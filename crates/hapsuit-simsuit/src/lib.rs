@@ -7,12 +7,12 @@
 
 pub mod board_clock;
 pub mod hand_ik;
-pub mod impair;
 pub mod pick_place;
 pub mod scene;
 pub mod haptic_board;
 pub mod imu_board;
 pub mod run;
+pub mod sight;
 pub mod sim_backend;
 pub mod stepped;
 pub mod truth;

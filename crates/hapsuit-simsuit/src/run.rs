@@ -14,11 +14,12 @@ use hapsuit_proto::{
     decode, encode, BoardAction, BoardLink, BoardLinkParams, Capabilities, FirmwareVersion, Heartbeat, LinkState, Packet, Payload,
     Pong, Received, SuitKey, MAX_PACKET_LEN,
 };
+use hapsuit_faultproxy::impair::{Channel, DirectionStats, Impairment};
 use hapsuit_runtime::clock::Clock;
 
 use super::board_clock::BoardClock;
 use super::haptic_board::LOOP_PERIOD_US;
-use super::impair::{Impairments, NetStats, Network};
+use super::sight::Window;
 use super::truth::{self, TruthRow};
 use super::world::{ask, World, WorldConfig, HAPTIC_BOARD_NAMES};
 use hapsuit_core::arm::Side;
@@ -34,8 +35,11 @@ pub struct SuitConfig {
     /// Stop after this much simulation time (default: once the operator has done the task, at
     /// most [`MAX_DURATION_S`]) [s].
     pub duration_s: Option<f64>,
-    pub impairments: Impairments,
+    /// The network between each board and the host, board to host (the fault proxy's model).
+    pub impairments: Impairment,
     pub truth: Option<PathBuf>,
+    /// Where the operator sees the robot, if anyone shows it (sight.rs).
+    pub sight: Option<Window>,
 }
 
 /// One board's account of the run.
@@ -48,7 +52,7 @@ pub struct BoardReport {
     pub samples: u64,
     /// Data packets (IMU or haptic state) handed to the network, and what it did to everything sent.
     pub data_packets: u64,
-    pub net: NetStats,
+    pub net: DirectionStats,
     /// Handshakes completed (1 + reconnections).
     pub connections: u64,
     /// Host packets accepted and rejected (bad MAC, format, replay, session).
@@ -95,7 +99,7 @@ struct Board {
     report: BoardReport,
     link: BoardLink,
     socket: UdpSocket,
-    net: Network,
+    net: Channel,
     last_state: LinkState,
     last_inputs: u8,
     rx_ok: u16,
@@ -107,7 +111,7 @@ const BATTERY_MV: u16 = 3900;
 
 /// Runs the suit until its duration has passed, `stop` is set or the clock stops.
 pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<SuitReport, String> {
-    config.impairments.validate()?;
+    config.impairments.validate("network")?;
     let mut world = World::new(&config.world).map_err(|e| format!("robot model: {e}"))?;
     let duration_s = config.duration_s.unwrap_or(MAX_DURATION_S);
     let bind: SocketAddr = if config.host.ip().is_loopback() { "127.0.0.1:0".parse().unwrap() } else { "0.0.0.0:0".parse().unwrap() };
@@ -122,10 +126,10 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         let local_addr = socket.local_addr().map_err(|e| e.to_string())?;
         let nonce = rand::RngExt::random::<u64>(&mut world.rng);
         boards.push(Board {
-            report: BoardReport { name, board_id, clock: bclock, samples: 0, data_packets: 0, net: NetStats::default(), connections: 0, rx_ok: 0, rx_rejected: 0, setpoints: 0, local_addr },
+            report: BoardReport { name, board_id, clock: bclock, samples: 0, data_packets: 0, net: DirectionStats::default(), connections: 0, rx_ok: 0, rx_rejected: 0, setpoints: 0, local_addr },
             link: BoardLink::new(board_id, FIRMWARE, Capabilities(caps), nonce, BoardLinkParams::default()),
             socket,
-            net: Network::new(config.impairments),
+            net: Channel::new(config.impairments),
             last_state: LinkState::Disconnected,
             last_inputs: 0,
             rx_ok: 0,
@@ -138,6 +142,7 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
     let start_us = clock.now_us();
     let end_us = (duration_s * 1e6) as i64;
     let mut buf = [0u8; 2048];
+    let mut delays_us = Vec::new();
     let mut t_us: i64 = 0;
     let mut done_at_us: Option<i64> = None;
     // The host's send time of the newest prompt shown [µs, host clock].
@@ -157,9 +162,10 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         let mut send = |world: &mut World, boards: &mut [Board], queue: &mut BinaryHeap<Reverse<InFlight>>, i: usize, packet: Packet| {
             let mut out = [0u8; MAX_PACKET_LEN];
             let Ok(len) = encode(&packet, &config.key, &mut out) else { return };
-            for delay in boards[i].net.deliver(&mut world.rng, t) {
+            boards[i].net.deliver(&mut world.rng, t_us, &mut delays_us);
+            for delay_us in &delays_us {
                 order += 1;
-                queue.push(Reverse(InFlight { due_us: t_us + delay as i64, order, board: i, bytes: out[..len].to_vec() }));
+                queue.push(Reverse(InFlight { due_us: t_us + delay_us, order, board: i, bytes: out[..len].to_vec() }));
             }
         };
         // Host packets: handshake, pings, set-points.
@@ -200,6 +206,9 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
                     send(&mut world, &mut boards, &mut queue, i, payload);
                 }
             }
+        }
+        if let Some(view) = config.sight.as_ref().and_then(Window::take) {
+            world.see(t * 1e-6, &view);
         }
         // Links: Hello until welcomed, a Heartbeat at once when welcomed or the clutch changes,
         // and periodically.

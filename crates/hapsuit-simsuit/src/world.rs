@@ -19,6 +19,7 @@ use super::haptic_board::HapticBoard;
 use super::imu_board::ImuBoard;
 use super::pick_place::{PickPlace, FINGER_OPEN_M};
 use super::scene::Scene;
+use super::sight::{RobotView, TaskSight};
 use hapsuit_sim::imu::exact::EarthField;
 use hapsuit_sim::imu::mpu9250::{ErrorModel, SensorErrors};
 use hapsuit_sim::pinch::{PinchParams, SimPinch};
@@ -59,6 +60,8 @@ pub struct World {
     pub task: PickPlace,
     pub imu: Vec<ImuBoard>,
     pub haptic: Vec<HapticBoard>,
+    /// How the operator reads what it sees of the robot against its task.
+    pub sight: TaskSight,
     pub rng: XorShiftRng,
 }
 
@@ -68,12 +71,14 @@ impl World {
         let arms = Side::BOTH.map(|side| body.arm(side));
         let mut mapping = Vec::new();
         let mut neutral_tip = Vec::new();
+        let mut chains = Vec::new();
         for (i, side) in baxter::SIDES.iter().enumerate() {
             let chain = baxter::arm_chain(&config.urdf_text, side, true)?;
             mapping.push(MappingParams::for_arm(&chain, &arms[i], config.scene.table_z_m));
             let mut data = ChainData::new(&chain);
             forward_kinematics(&chain, &mut data, &baxter::NEUTRAL_Q_RAD)?;
             neutral_tip.push(data.tip_base.translation.vector);
+            chains.push(chain);
         }
         let work = baxter::SIDES.iter().position(|s| *s == config.scene.side).unwrap_or(1);
         let traits = Traits::random(&mut rng);
@@ -82,6 +87,8 @@ impl World {
         let task = PickPlace::new(&config.scene, arms, [mapping[0], mapping[1]], neutral_tip[work], BLEND_S, pace);
         let motion = ArmsAndTrunk::scripted(0.0, Vector3::zeros(), task.arms.clone(), task.duration_s);
         let operator = Operator::new(&mut rng, traits, Task { motion, clutch_press_s: task.clutch_press_s, duration_s: task.duration_s, arms: [work == 0, work == 1] });
+        let targets: Vec<Vector3<f64>> = (0..config.scene.objects.len()).map(|i| config.scene.centres_m(i).1).collect();
+        let sight = TaskSight::new(&task, &arms[work], &mapping[work], chains.swap_remove(work), &targets);
         let clock = |rng: &mut XorShiftRng| BoardClock {
             offset_us: rng.random_range(0.0..=config.clock_offset_max_ms.max(0.0)) * 1e3,
             drift_ppm: if config.drift_max_ppm > 0.0 { rng.random_range(-config.drift_max_ppm..config.drift_max_ppm) } else { 0.0 },
@@ -94,7 +101,7 @@ impl World {
             .collect();
         let haptic = (0..2).map(|_| HapticBoard::new(clock(&mut rng), SimPinch::new(PinchParams::default(), FINGER_OPEN_M))).collect();
         let field = EarthField::new(50.0, 60f64.to_radians());
-        Ok(World { body, operator, field, task, imu, haptic, rng })
+        Ok(World { body, operator, field, task, imu, haptic, sight, rng })
     }
 
     /// The phase at time `t_s`: still, warmup, N, T, F, task, or "" between phase windows.
@@ -109,6 +116,13 @@ impl World {
     pub fn inputs(&self, board: usize, t_s: f64) -> u8 {
         let pressing = board.checked_sub(7).and_then(|k| Side::BOTH.get(k)).is_some_and(|side| self.operator.clutch_down(*side, t_s));
         if pressing { hapsuit_proto::control::INPUT_CLUTCH } else { 0 }
+    }
+
+    /// The operator looks at the robot at `t_s` (what it makes of it counts after a hold).
+    pub fn see(&mut self, t_s: f64, view: &RobotView) {
+        if let Some(u) = self.sight.task_u_s(view) {
+            self.operator.see(t_s, u);
+        }
     }
 
     /// Where the operator's fingers aim on each side at `t_s` [m]: the task's pinches, at the

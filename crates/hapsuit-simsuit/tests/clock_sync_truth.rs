@@ -24,7 +24,6 @@ use hapsuit_proto::SuitKey;
 use hapsuit_runtime::clock::Clock;
 use hapsuit_runtime::receiver::{LinkEvent, Receiver, ReceiverParams};
 use hapsuit_sim::imu::mpu9250::ErrorModel;
-use hapsuit_simsuit::impair::Impairments;
 use hapsuit_simsuit::scene::Scene;
 use hapsuit_simsuit::world::WorldConfig;
 use hapsuit_simsuit::{run, SuitConfig};
@@ -65,8 +64,9 @@ fn offset_within_1ms_from_10s_and_drift_within_10ppm_from_30s_under_loss_and_jit
         host: proxy.listen_addr(),
         key: key.clone(),
         duration_s: Some(DURATION_S),
-        impairments: Impairments::default(),
+        impairments: Impairment::default(),
         truth: None,
+        sight: None,
     };
     let control = std::sync::Arc::new(Control::default());
     let (proxy_clock, proxy_control) = (clock.clone(), control.clone());

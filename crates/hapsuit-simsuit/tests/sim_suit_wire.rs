@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use hapsuit_proto::{decode, encode, CouplingMode, HostLink, LinkParams, Payload, Ping, Received, Setpoint, SuitKey, MAX_PACKET_LEN};
 use hapsuit_runtime::clock::Clock;
 use hapsuit_sim::imu::mpu9250::ErrorModel;
-use hapsuit_simsuit::impair::Impairments;
+use hapsuit_faultproxy::impair::Impairment;
 use hapsuit_simsuit::scene::Scene;
 use hapsuit_core::arm::{Segment, Side};
 use hapsuit_runtime::pipeline::boards::{haptic_board, imu_board};
@@ -44,7 +44,7 @@ fn every_board_connects_streams_through_impairments_follows_set_points_and_recon
     let key = SuitKey::from_bytes([7; 32]);
     let host = hapsuit_runtime::udp::bind_socket("127.0.0.1:0".parse().unwrap()).unwrap();
     host.set_read_timeout(Some(Duration::from_millis(2))).unwrap();
-    let impairments = Impairments { loss: 0.10, jitter_ms: 3.0, reorder: 0.05, duplicate: 0.05, ..Default::default() };
+    let impairments = Impairment { loss: 0.10, jitter_ms: 3.0, reorder: 0.05, duplicate: 0.05, ..Default::default() };
     let config = SuitConfig {
         world: WorldConfig {
             seed: 11,
@@ -59,6 +59,7 @@ fn every_board_connects_streams_through_impairments_follows_set_points_and_recon
         duration_s: Some(DURATION_S),
         impairments,
         truth: None,
+        sight: None,
     };
     let clock = Clock::scaled(2.0).unwrap();
     let t0 = clock.now_us();
@@ -128,7 +129,7 @@ fn every_board_connects_streams_through_impairments_follows_set_points_and_recon
     for b in &report.boards {
         // Connected at the start, and again after the host's restart.
         assert_eq!(b.connections, 2, "{}: {b:?}", b.name);
-        offered += b.net.offered;
+        offered += b.net.received;
         lost += b.net.lost;
         dup += b.net.duplicated;
         let s = &seen[&b.board_id];

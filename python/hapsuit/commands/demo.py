@@ -31,6 +31,7 @@ from hapsuit.arms_io import write_json_atomic
 from hapsuit.commands.eval_haptics import evaluate_recording, summary_line
 from hapsuit.commands.run import _status, summary
 from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.sight import Eyes
 
 SIDES = ("left", "right")
 # The board whose clock the tracking samples are put on (the truth is on the simulation's time).
@@ -163,10 +164,12 @@ def run(args) -> int:
     pipe.start(None)
     suit_cmd = [sys.executable, "-m", "hapsuit.cli", "sim-suit", "--key", str(key_file), "--port", str(pipe.port),
                 "--seed", str(args.seed), "--clock-scale", str(args.clock_scale), "--scene", str(scene),
-                "--truth", str(truth_path), "--loss", str(args.loss)]
+                "--truth", str(truth_path), "--loss", str(args.loss), "--see-stdin"]
     console.print(f"simulated suit → UDP 127.0.0.1:{pipe.port} → live pipeline → simulated Baxter "
                   f"(clock ×{args.clock_scale}, seed {args.seed}, loss {100 * args.loss:.0f} %)")
-    suit = subprocess.Popen(suit_cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    suit = subprocess.Popen(suit_cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    # The operator watches the robot (spec/sim-suit.md, "Sight").
+    eyes = Eyes(suit)
     samples: dict[int, dict] = {}
     grip_n = {side: 0.0 for side in SIDES}
     pinch_n = {side: 0.0 for side in SIDES}
@@ -176,6 +179,7 @@ def run(args) -> int:
             t0 = pipe.now_s
             while suit.poll() is None:
                 s = pipe.snapshot()
+                eyes.look(s)
                 sample = tracking_sample(s)
                 if sample is not None:
                     samples[sample["tick_t_us"]] = sample

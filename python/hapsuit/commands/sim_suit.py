@@ -61,6 +61,10 @@ def register(subparsers) -> None:
     p.add_argument("--scene", type=Path, default=None, help="scene file (default assets/scenes/pick_place.toml)")
     p.add_argument("--truth", type=Path, default=None,
                    help="write the simulation's truth here (CSV), and the report next to it (.json)")
+    p.add_argument("--see-stdin", action="store_true",
+                   help="read what the operator sees of the robot from standard input, a line of JSON per "
+                        "look (spec/sim-suit.md, \"Sight\"): after a hold it goes back to where it sees "
+                        "the robot (default: where it remembers it stopped)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(func=run)
 
@@ -94,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
             jitter_ms=args.jitter_ms, reorder=args.reorder, reorder_ms=args.reorder_ms,
             duplicate=args.duplicate, clock_offset_ms=args.clock_offset_ms,
             drift_ppm=args.drift_ppm, errors=args.errors,
-            truth=str(args.truth) if args.truth else None,
+            truth=str(args.truth) if args.truth else None, see_stdin=args.see_stdin,
         )
     except ValueError as e:
         print(f"hapsuit sim-suit: {e}", file=sys.stderr)

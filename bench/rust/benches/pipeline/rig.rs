@@ -22,7 +22,7 @@ use hapsuit_runtime::udp::UdpEndpoint;
 use hapsuit_sim::imu::mpu9250::ErrorModel;
 use hapsuit_sim::objects::SimObject;
 use hapsuit_sim::robot_world::{SimBaxter, SimBaxterParams};
-use hapsuit_simsuit::impair::Impairments;
+use hapsuit_faultproxy::impair::Impairment;
 use hapsuit_simsuit::scene::Scene;
 use hapsuit_simsuit::world::{body_for_seed, WorldConfig};
 use hapsuit_simsuit::SuitConfig;
@@ -101,8 +101,9 @@ impl Rig {
             key,
             // Longer than any benchmark: the boards go on sending (the operator at rest) after the task.
             duration_s: Some(3600.0),
-            impairments: Impairments { loss: 0.0, burst_per_s: 0.0, burst_ms: 50.0, jitter_ms: 0.0, reorder: 0.0, reorder_ms: 25.0, duplicate: 0.0 },
+            impairments: Impairment::default(),
             truth: None,
+            sight: None,
         };
         let suit_thread = {
             let (c, s) = (clock.clone(), stop.clone());

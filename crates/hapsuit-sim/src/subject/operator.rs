@@ -5,9 +5,12 @@
 //! - Asked for a pose, it moves into it (minimum-jerk, at its own speed) and holds it a few
 //!   degrees off, swaying; sometimes it shifts during the hold and comes back.
 //! - Told to press the clutch, it starts its task: moves to where the task begins and presses
-//!   the clutch of each arm the prompt names (each arm has its own); if the robot then holds (its data went stale, an emergency stop) it goes back to where the
-//!   robot stopped, waits, presses the clutch again when asked and goes on from there; a press
-//!   the pipeline did not see (the prompt still asks for it) is pressed again.
+//!   the clutch of each arm the prompt names (each arm has its own); if the robot then holds (its
+//!   data went stale, an emergency stop) it looks at the robot ([`Operator::see`]: the moment of
+//!   its task whose robot it sees, its gripper and the objects), goes back to there, waits,
+//!   presses the clutch again when asked and goes on from there; a press the pipeline did not
+//!   see (the prompt still asks for it) is pressed again. Shown no robot (nobody hands it a view)
+//!   it goes back to where it remembers the robot stopped.
 //!
 //! Its motion is an open [`Timeline`] it extends as it decides, each new stage beginning a little
 //! after the decision ([`LEAD_S`]), so the body at any instant already sampled never changes.
@@ -33,7 +36,8 @@ pub const CLUTCH_PRESS_S: f64 = 0.3;
 /// still ≥ 2 s).
 const STILL_FIRST_S: f64 = 3.0;
 /// A hold is shown this long after the robot's arm stopped following [s]: stale data is seen
-/// after the pipeline's 100 ms, within a 10 ms tick, and the prompt takes a network's delay.
+/// after the pipeline's 100 ms, within a 10 ms tick, and the prompt takes a network's delay. Only
+/// the memory of an operator shown no robot: a prompt delayed by loss comes later.
 const HOLD_SHOWN_AFTER_S: f64 = 0.12;
 /// One warm-up round [s].
 const WARM_UP_ROUND_S: f64 = 22.0;
@@ -140,6 +144,10 @@ pub struct Operator {
     press_u_s: f64,
     /// Told it teleoperates since its last press, and not told since that the robot holds.
     following: bool,
+    /// When a hold mid-task was shown [s].
+    hold_shown_s: Option<f64>,
+    /// The newest look at the robot: when [s], and the task time whose robot it showed [s].
+    seen: Option<(f64, f64)>,
     rng: XorShiftRng,
 }
 
@@ -150,7 +158,7 @@ impl Operator {
         let p0_m = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(1.35..1.5));
         let timeline = Timeline::open("still", pose_state(Pose::N, psi0, p0_m), psi0);
         let rng = XorShiftRng::seed_from_u64(rng.random());
-        Operator { traits, timeline, task, state: State::Standing, heard: Ask::Idle, plans: vec![], p0_m, held: None, presses: vec![], task_start_s: None, stopped_u_s: None, press_u_s: 0.0, following: false, rng }
+        Operator { traits, timeline, task, state: State::Standing, heard: Ask::Idle, plans: vec![], p0_m, held: None, presses: vec![], task_start_s: None, stopped_u_s: None, press_u_s: 0.0, following: false, hold_shown_s: None, seen: None, rng }
     }
 
     fn reaction_s(&mut self) -> f64 {
@@ -186,6 +194,21 @@ impl Operator {
         self.presses.iter().any(|(p, sides)| sides[k] && (*p..*p + CLUTCH_PRESS_S).contains(&t_s))
     }
 
+    /// The operator looks at the robot at `t_s` and sees it where its task is at task time `u_s`
+    /// (its gripper, and the objects held or placed: whoever shows it the robot works that out).
+    pub fn see(&mut self, t_s: f64, u_s: f64) {
+        self.seen = Some((t_s, u_s));
+    }
+
+    /// Where to take the task up again after a hold: the task time of the robot it saw, when it
+    /// looked after the hold was shown; else where it remembers the robot stopped.
+    fn resume_u(&self) -> Option<f64> {
+        match (self.seen, self.hold_shown_s) {
+            (Some((seen_s, u)), Some(shown_s)) if seen_s >= shown_s => Some(u),
+            _ => self.stopped_u_s,
+        }
+    }
+
     /// The task is over.
     pub fn finished(&self) -> bool {
         self.state == State::Finished
@@ -212,6 +235,7 @@ impl Operator {
                 // stands, and where the hand must be when the clutch engages it again (the
                 // clutch keeps any difference as an offset for the rest of the task).
                 self.stopped_u_s.get_or_insert((u - HOLD_SHOWN_AFTER_S).max(0.0));
+                self.hold_shown_s.get_or_insert(t_s);
                 self.following = false;
             }
             (_, Ask::Teleoperate) => self.following = true,
@@ -313,7 +337,7 @@ impl Operator {
             },
             // The robot stopped following: the hand back to where it stopped, to wait there.
             Plan::React(Ask::Wait) if matches!(self.state, State::Tasking { .. }) => {
-                if let Some(u) = self.stopped_u_s {
+                if let Some(u) = self.resume_u() {
                     self.go_to_task_place(start, u);
                 }
             }
@@ -351,6 +375,7 @@ impl Operator {
                 self.timeline.then("task", start, 0.3, Motion::Moving { motion, offset_s: u });
                 self.state = State::Tasking { start_s: start, u0_s: u };
                 self.stopped_u_s = None;
+                self.hold_shown_s = None;
             }
         }
     }
@@ -372,7 +397,7 @@ impl Operator {
             State::Recovering { u_s } => u_s,
             _ => {
                 // Where the robot stopped, or (a press it did not see) where it was pressed.
-                let u = self.stopped_u_s.unwrap_or(self.press_u_s);
+                let u = self.resume_u().unwrap_or(self.press_u_s);
                 self.go_to_task_place(start, u);
                 u
             }
@@ -436,6 +461,59 @@ mod tests {
             // Within the pose error and sway (and any shift done by then), never exact.
             assert!(off > 1e-5 && off < 2f64.to_radians(), "seed {seed}: {off}");
         }
+    }
+
+    /// Calibrated (the F-pose held), pressed, told it teleoperates: at 12 s in its task.
+    fn teleoperating(seed: u64) -> Operator {
+        let mut op = operator(seed);
+        run(&mut op, 0.0, 8.0, Some(Ask::Pose(Pose::F, 1)));
+        run(&mut op, 8.0, 11.0, Some(Ask::PressClutch([false, true])));
+        run(&mut op, 11.0, 12.0, Some(Ask::Teleoperate));
+        assert_eq!(op.presses.len(), 1);
+        op
+    }
+
+    #[test]
+    fn after_a_hold_it_takes_the_task_up_where_it_sees_the_robot_not_where_it_remembers_it() {
+        for seed in 0..5 {
+            let mut op = teleoperating(seed);
+            let u_then = op.task_time_s(12.0).expect("in its task");
+            // The hold is shown late (the prompt lost and sent again): the robot stopped 0.5 s
+            // of task before, and that is where the operator, looking, sees it.
+            let u_seen = u_then - 0.5;
+            op.hear(12.0, Ask::Wait);
+            op.see(12.05, u_seen);
+            run(&mut op, 12.0, 12.6, None);
+            // Waiting for the press, then pressing, back at the moment it saw.
+            op.hear(12.6, Ask::PressClutch([false, true]));
+            let mut t = 12.6;
+            while op.presses.len() < 2 && t < 16.0 {
+                op.step(t);
+                t += 0.001;
+            }
+            assert_eq!(op.presses.len(), 2, "seed {seed}: {:?}", op.presses);
+            let press = op.presses[1].0;
+            let u_at_press = op.task_time_s(press).expect("waiting in its task");
+            assert!((u_at_press - u_seen).abs() < 1e-9, "seed {seed}: at {u_at_press}, saw {u_seen} (remembered {})", u_then - HOLD_SHOWN_AFTER_S);
+            let heading = op.held.unwrap().1;
+            let there = op.task.motion.clone().placed(heading, op.p0_m).at(u_seen);
+            assert_eq!(op.at(press).q_right_rad, there.q_right_rad, "seed {seed}: the hand where the robot is");
+            // Seen (the prompt says it teleoperates), then on from there.
+            run(&mut op, t, t + 0.3, None);
+            run(&mut op, t + 0.3, t + 2.0, Some(Ask::Teleoperate));
+            let u = op.task_time_s(t + 2.0).unwrap();
+            assert!(u > u_seen && u < u_seen + 2.0, "seed {seed}: {u}, saw {u_seen}, pressed at {press}");
+        }
+    }
+
+    #[test]
+    fn a_look_before_the_hold_was_shown_is_not_where_the_robot_stopped() {
+        let mut op = teleoperating(2);
+        let u_then = op.task_time_s(12.0).unwrap();
+        op.see(11.9, u_then - 2.0);
+        run(&mut op, 12.0, 13.5, Some(Ask::Wait));
+        let u = op.task_time_s(13.5).expect("waiting in its task");
+        assert!((u - (u_then - HOLD_SHOWN_AFTER_S)).abs() < 1e-9, "{u} {u_then}");
     }
 
     #[test]
