@@ -138,6 +138,8 @@ pub struct Operator {
     pub presses: Vec<(f64, [bool; 2])>,
     /// When the task began [s].
     pub task_start_s: Option<f64>,
+    /// Each wait in the task: its stage's start, and the task time the hand waits at [s].
+    task_holds: Vec<(f64, f64)>,
     /// Task time when the robot was last seen to stop following [s].
     stopped_u_s: Option<f64>,
     /// Task time of the newest press [s]: where the robot engaged, if it saw the press.
@@ -158,7 +160,7 @@ impl Operator {
         let p0_m = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(1.35..1.5));
         let timeline = Timeline::open("still", pose_state(Pose::N, psi0, p0_m), psi0);
         let rng = XorShiftRng::seed_from_u64(rng.random());
-        Operator { traits, timeline, task, state: State::Standing, heard: Ask::Idle, plans: vec![], p0_m, held: None, presses: vec![], task_start_s: None, stopped_u_s: None, press_u_s: 0.0, following: false, hold_shown_s: None, seen: None, rng }
+        Operator { traits, timeline, task, state: State::Standing, heard: Ask::Idle, plans: vec![], p0_m, held: None, presses: vec![], task_start_s: None, task_holds: vec![], stopped_u_s: None, press_u_s: 0.0, following: false, hold_shown_s: None, seen: None, rng }
     }
 
     fn reaction_s(&mut self) -> f64 {
@@ -180,10 +182,10 @@ impl Operator {
         let (motion, start) = self.timeline.motion_at(t_s);
         match motion {
             Motion::Moving { offset_s, .. } if self.task_start_s.is_some_and(|s| start >= s - 1e-9) => Some(t_s - start + offset_s),
-            Motion::Hold(_) => match self.state {
-                State::Recovering { u_s } => Some(u_s),
-                _ => None,
-            },
+            // A wait in the task: its task time, by the stage's start, not by the state now (the
+            // state goes on to the next stage LEAD_S before the body does: the fingers would open
+            // in between, and a held object would fall).
+            Motion::Hold(_) => self.task_holds.iter().rev().find(|(s, _)| (s - start).abs() < 1e-9).map(|(_, u)| *u),
             _ => None,
         }
     }
@@ -386,6 +388,7 @@ impl Operator {
         let placed = self.task.motion.clone().placed(heading, self.p0_m);
         let body = placed.at(u);
         self.timeline.then("task", start, 0.6 * self.traits.move_s, Motion::Hold(body));
+        self.task_holds.push((self.timeline.motion_at(f64::INFINITY).1, u));
         self.held = Some(([body.q_left_rad, body.q_right_rad], heading));
         self.state = State::Recovering { u_s: u };
     }
@@ -503,6 +506,37 @@ mod tests {
             run(&mut op, t + 0.3, t + 2.0, Some(Ask::Teleoperate));
             let u = op.task_time_s(t + 2.0).unwrap();
             assert!(u > u_seen && u < u_seen + 2.0, "seed {seed}: {u}, saw {u_seen}, pressed at {press}");
+        }
+    }
+
+    #[test]
+    fn the_fingers_follow_the_task_at_every_instant_through_a_hold_and_its_resume() {
+        // A hold while pinching: the task's time (what the fingers aim by) is defined at every
+        // millisecond from before the hold to after the resume, and never jumps back more than
+        // to where the operator saw the robot.
+        for seed in 0..5 {
+            let mut op = teleoperating(seed);
+            let u_then = op.task_time_s(12.0).expect("in its task");
+            op.hear(12.0, Ask::Wait);
+            op.see(12.05, u_then - 0.2);
+            let mut t: f64 = 12.0;
+            let mut prev = u_then;
+            while t < 17.0 {
+                if (t - 12.6).abs() < 5e-4 {
+                    op.hear(t, Ask::PressClutch([false, true]));
+                }
+                if op.presses.len() == 2 && !matches!(op.heard, Ask::Teleoperate) && t > op.presses[1].0 + 0.3 {
+                    op.hear(t, Ask::Teleoperate);
+                }
+                op.step(t);
+                // Sampled after the step, as the suit's loop samples the fingers.
+                let u = op.task_time_s(t).unwrap_or_else(|| panic!("seed {seed}: no task time at {t:.3} s"));
+                assert!(u >= prev - 1e-9 || (u - (u_then - 0.2)).abs() < 1e-9, "seed {seed}: {prev} -> {u} at {t:.3} s");
+                prev = u;
+                t += 0.001;
+            }
+            assert_eq!(op.presses.len(), 2, "seed {seed}");
+            assert!(prev > u_then, "seed {seed}: went on ({prev})");
         }
     }
 
