@@ -70,7 +70,10 @@ CELLS: dict[str, dict] = {
     "everything": {**both(loss=0.3, jitter_ms=20.0, reorder=0.05, duplicate=0.05), "attacks": ALL_ATTACKS},
 }
 # The cells `make test` runs (scaled clock): the worst network, and every attack. (`everything`
-# missed an object in 2 runs of 7, after a hold in mid-task, as bursts_200ms once did: not yet one.)
+# passed 5 of 5 runs since the operator watches the robot and keeps its pinch through a hold's
+# resume, bursts_200ms 4 of 5: not yet one. In the one bursts failure traced, every object was
+# approached ~2 cm off from the first approach on, before any hold mid-task, and the ball missed:
+# the pipeline's estimate after the data's gaps, not the operator.)
 QUICK = ["network_all", "attacks_all"]
 # Bursts longer than the 100 ms staleness limit hold the robot by design: the simulated operator
 # presses the clutch again when asked and the cell completes.
