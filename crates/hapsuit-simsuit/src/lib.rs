@@ -6,12 +6,12 @@
 //! simulated Baxter behind the runtime's robot back-end trait (`hapsuit run --robot sim`).
 
 pub mod hand_ik;
-pub mod impair;
 pub mod pick_place;
 pub mod scene;
 pub mod haptic_board;
 pub mod imu_board;
 pub mod run;
+pub mod sight;
 pub mod sim_backend;
 pub mod sim_board_clock;
 pub mod stepped;

@@ -14,7 +14,6 @@ use hapsuit_runtime::clock::Clock;
 use hapsuit_runtime::receiver::{LinkEvent, Receiver, ReceiverParams};
 use hapsuit_runtime::udp::UdpEndpoint;
 use hapsuit_sim::imu::mpu9250::ErrorModel;
-use hapsuit_simsuit::impair::Impairments;
 use hapsuit_simsuit::scene::Scene;
 use hapsuit_simsuit::world::WorldConfig;
 use hapsuit_simsuit::{run, SuitConfig};
@@ -56,8 +55,9 @@ fn real_time_within_1ms_from_10s_and_10ppm_from_30s_under_loss_and_jitter() {
         host: proxy.listen_addr(),
         key: key.clone(),
         duration_s: Some(DURATION_S),
-        impairments: Impairments::default(),
+        impairments: Impairment::default(),
         truth: None,
+        sight: None,
     };
     let control = std::sync::Arc::new(Control::default());
     let (proxy_clock, proxy_control) = (clock.clone(), control.clone());
