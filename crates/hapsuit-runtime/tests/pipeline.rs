@@ -197,15 +197,30 @@ fn the_stages_are_timed_by_the_injected_stopwatch_and_arrival_to_command_on_the_
     for s in p.latency.summaries() {
         assert!(s.count > 0, "{s:?}");
         // `run` stamps each datagram 1 ms before its tick.
-        let expected_us = if s.stage == Stage::ArrivalToCommand { 1_000 } else { 0 };
+        let expected_us = if matches!(s.stage, Stage::ArrivalToCommand | Stage::OldestSampleAge) { 1_000 } else { 0 };
         assert_eq!((s.p50_us, s.max_us), (expected_us, expected_us), "{s:?}");
     }
     // A tick without a new sample (every board late) commands from old samples: no arrival of
     // its own to time.
+    // Its samples' age is timed: the last datagrams came 1 ms before the tick at t + 110 ms.
     let commands = p.latency.summary(Stage::ArrivalToCommand).count;
-    run(&mut p, &mut bs, t + 110_000, 1, false);
+    let aged = p.latency.summary(Stage::OldestSampleAge).count;
+    let t = run(&mut p, &mut bs, t + 110_000, 1, false);
     assert!(p.teleop.engaged(0), "still engaged: the data is 11 ms old");
     assert_eq!(p.latency.summary(Stage::ArrivalToCommand).count, commands);
+    let age = p.latency.summary(Stage::OldestSampleAge);
+    // HdrHistogram's 3 significant digits: exact to 0.1 %.
+    assert_eq!(age.count, aged + 2, "{age:?}");
+    assert!(age.max_us.abs_diff(11_000) <= 11, "{age:?}");
+    // One board's datagram new, 1 ms before the next tick: arrival → command from it (the last
+    // sample), the age from the others' (the oldest sample a command stands on), 21 ms.
+    let b = &mut bs[0];
+    let bytes = b.imu(t + 8_000);
+    p.datagram(&bytes, b.addr, t + 9_000).unwrap();
+    p.tick(t + 10_000).unwrap();
+    assert!(p.latency.summary(Stage::ArrivalToCommand).count > commands);
+    assert_eq!(p.latency.summary(Stage::ArrivalToCommand).max_us, 1_000);
+    assert!(p.latency.summary(Stage::OldestSampleAge).max_us.abs_diff(21_000) <= 21);
 }
 
 #[test]

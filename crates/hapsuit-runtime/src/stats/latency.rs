@@ -21,16 +21,21 @@ pub enum Stage {
     /// handed to the robot back end (a robot's own publisher adds its
     /// period's wait on top: Baxter's JointCommand at 100 Hz, up to 10 ms).
     ArrivalToCommand,
+    /// From the arrival of the oldest sample a robot command used (the oldest of the newest
+    /// datagrams of its arm's sensors, new at this tick or not) to the command handed to the robot
+    /// back end: how old the data a command stands on is, every command (a deadline tick's too).
+    OldestSampleAge,
 }
 
 impl Stage {
-    pub const ALL: [Stage; 6] = [
+    pub const ALL: [Stage; 7] = [
         Stage::Decode,
         Stage::Filter,
         Stage::Body,
         Stage::Mapping,
         Stage::Clik,
         Stage::ArrivalToCommand,
+        Stage::OldestSampleAge,
     ];
 
     pub fn name(self) -> &'static str {
@@ -41,6 +46,7 @@ impl Stage {
             Stage::Mapping => "mapping",
             Stage::Clik => "clik",
             Stage::ArrivalToCommand => "arrival_to_command",
+            Stage::OldestSampleAge => "oldest_sample_age",
         }
     }
 }

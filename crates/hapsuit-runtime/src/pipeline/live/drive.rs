@@ -56,9 +56,16 @@ impl Pipeline {
             // From the arrival of the chain's last sample to now: the tick's time and its work so
             // far. A tick without a new sample of the arm (a deadline's, every board late) has no
             // arrival to command; its samples' age is not this figure.
+            let command_us = now_us + self.stopwatch.us_since(self.tick_start_ns);
             let last_arrival_us = chain(side).into_iter().filter(|seg| fresh[seg.index()]).map(|seg| self.arrival_us[seg.index()]).max();
             if let Some(a) = last_arrival_us {
-                self.latency.record(Stage::ArrivalToCommand, now_us - a + self.stopwatch.us_since(self.tick_start_ns));
+                self.latency.record(Stage::ArrivalToCommand, command_us - a);
+            }
+            // The oldest sample the command stands on, fresh or not (a sensor never heard has
+            // no arrival: the arm is not solved without it).
+            let oldest_arrival_us = chain(side).into_iter().map(|seg| self.arrival_us[seg.index()]).min().filter(|a| *a != i64::MIN);
+            if let Some(a) = oldest_arrival_us {
+                self.latency.record(Stage::OldestSampleAge, command_us - a);
             }
         }
         Ok(())
