@@ -5,9 +5,11 @@
 //! is counted in 100 Hz board equivalents (the receive path's cost is per packet).
 //!
 //! A stage passes when no board (the suit's or the generator's) lost a packet — a gap in its
-//! sequence numbers or fewer accepted than sent — and the ticks kept their slots: at least 99 % of
-//! them ended before the next one was due (the machine's other work preempts the loop now and
-//! then, which a maximum would count). The search doubles the load until a stage fails (twice:
+//! sequence numbers or fewer accepted than sent — and the loop kept up with the boards: the
+//! oldest sample a command used was at most two periods old at the p99 ([`AGE_BOUND_PERIODS`];
+//! the machine's other work preempts the loop now and then, which a maximum would count). Ticks
+//! are event-driven, so a loop that falls behind shows as samples waiting in the socket, whose
+//! kernel stamps age. The search doubles the load until a stage fails (twice:
 //! a failed stage is tried again, as a stall of the machine alone can fail one), then bisects. A stage where the generator could not hold its rate (95 %) says nothing and ends
 //! the search.
 
@@ -21,6 +23,10 @@ use super::affinity::Placement;
 use super::loadgen::{LoadGen, SendReport};
 use super::rig::{BoardCounts, Rig, KEY};
 
+/// The bound on the commands' oldest-sample age p99 [periods]: a set of the boards' samples
+/// spans up to one period (each board on its own phase), and the loop may be one period behind.
+pub const AGE_BOUND_PERIODS: i64 = 2;
+
 /// Ids the suit leaves free.
 pub fn extra_ids() -> Vec<u8> {
     (8..=15).chain(18..=255).collect()
@@ -33,11 +39,11 @@ pub struct StageResult {
     pub extra_boards: usize,
     pub rate_hz: f64,
     pub lost: u64,
-    /// Scheduled tick → its end, p99 and max [µs].
-    pub tick_end_p99_us: f64,
+    /// The commands' oldest-sample age, p99 and max [µs] (infinite: no command).
+    pub oldest_age_p99_us: f64,
+    pub oldest_age_max_us: u64,
     /// The pipeline thread's CPU time over the real time of the stage (1 = the whole core).
     pub cpu_load: Option<f64>,
-    pub tick_end_max_us: u64,
     pub generator_behind_us: i64,
     pub arrival_to_command_p99_us: u64,
     pub pass: bool,
@@ -89,14 +95,16 @@ pub fn stage(rig: &Rig, extra_equiv: usize, seconds: f64, nonce: u64, load_at: &
     std::thread::sleep(Duration::from_millis(300));
     let after = rig.board_counts();
     let lost = lost_between(&before, &after, &report.sent);
-    let a2c = rig.pipeline.lock().unwrap().latency.summary(Stage::ArrivalToCommand).p99_us;
+    let (a2c, age) = {
+        let p = rig.pipeline.lock().unwrap();
+        (p.latency.summary(Stage::ArrivalToCommand).p99_us, p.latency.summary(Stage::OldestSampleAge))
+    };
     let sent: u64 = report.sent.iter().map(|(_, s)| s).sum();
     let achieved_hz = sent as f64 / report.elapsed_s.max(1e-9) / extra_boards.max(1) as f64;
     let generator_limited = extra_boards > 0 && achieved_hz < 0.95 * rate_hz;
-    let ends = rig.timing.tick_end.lock().unwrap().clone();
-    let tick_end_p99_us = ends.p50_p99().map_or(f64::INFINITY, |x| x.1);
-    let pass = lost == 0 && tick_end_p99_us <= rig.period_us as f64;
-    Ok(StageResult { extra_equiv, extra_boards, rate_hz, lost, tick_end_p99_us, cpu_load, tick_end_max_us: ends.max(), generator_behind_us: report.max_behind_us, arrival_to_command_p99_us: a2c, pass, generator_limited })
+    let oldest_age_p99_us = if age.count == 0 { f64::INFINITY } else { age.p99_us as f64 };
+    let pass = lost == 0 && oldest_age_p99_us <= (AGE_BOUND_PERIODS * rig.period_us) as f64;
+    Ok(StageResult { extra_equiv, extra_boards, rate_hz, lost, oldest_age_p99_us, oldest_age_max_us: age.max_us, cpu_load, generator_behind_us: report.max_behind_us, arrival_to_command_p99_us: a2c, pass, generator_limited })
 }
 
 /// The search: doubling from `first` extra boards, then bisecting `refine` times. Returns every

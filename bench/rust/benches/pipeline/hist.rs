@@ -43,8 +43,4 @@ impl Hist {
     pub fn max(&self) -> u64 {
         self.0.max()
     }
-
-    pub fn reset(&mut self) {
-        self.0.reset();
-    }
 }

@@ -1,8 +1,9 @@
-//! The live pipeline's speed (issue 5): sample arrival → robot command p50/p99, split by stage,
-//! with the suit's 7 IMU boards and 2 haptic boards at 100 Hz on loopback UDP in real time, and
-//! the largest number of boards one core handles without loss. Beside it in the same run, the
-//! peer: a do-nothing receiver on the same endpoint and loop shape (the floor any fixed-rate
-//! receiver has), with ratios. Medians of repeated runs; `make bench-pipeline`; the figures also go
+//! The live pipeline's speed (issues 5, 18): with event-driven ticks, the arrival of a tick's last
+//! sample → robot command p50/p99/max and the age of the oldest sample a command used, split by
+//! stage, with the suit's 7 IMU boards and 2 haptic boards at 100 Hz on loopback UDP in real time,
+//! and the largest number of boards one core handles without loss. Beside it in the same run, the
+//! peer: a do-nothing receiver on the same endpoint and event-driven loop shape (the floor any
+//! such receiver has), with ratios. Medians of repeated runs; `make bench-pipeline`; the figures also go
 //! to `out/bench/pipeline.json`. Arrivals are the kernel's receive timestamps
 //! (`hapsuit_runtime::udp`), so the time a datagram waits in the socket counts.
 //!
@@ -22,7 +23,6 @@ mod json;
 mod loadgen;
 mod report;
 mod rig;
-mod timed_backend;
 
 use std::time::Duration;
 
@@ -64,7 +64,8 @@ fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Plac
     eprintln!("run {k}: engaged (left, right) {engaged:?} after {engaged_after_s:.1} s; measuring latency for {window_s} s, the do-nothing receiver beside it");
     // The peer runs at the same time, on the same cores: the same conditions for both.
     let (p, l) = (pipe.clone(), load.clone());
-    let peer = std::thread::spawn(move || floor_peer(window_s, &p, &l));
+    let period_us = rig.period_us;
+    let peer = std::thread::spawn(move || floor_peer(window_s, period_us, &p, &l));
     std::thread::sleep(Duration::from_secs(1));
     let before = rig.board_counts();
     let held0 = rig.pipeline.lock().unwrap().view.hold_ticks;
@@ -74,12 +75,11 @@ fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Plac
     rig.wait_until(|| std::time::Instant::now() >= end)?;
     let cpu_load = rig.pipeline_cpu_s().zip(cpu0).map(|(c1, c0)| (c1 - c0) / wall0.elapsed().as_secs_f64());
     let after = rig.board_counts();
+    eprintln!("run {k}: {}", phases(&rig));
     let (stages, held_ticks) = {
         let p = rig.pipeline.lock().unwrap();
         (p.latency.summaries(), p.view.hold_ticks - held0)
     };
-    let tick_to_command = rig.timing.tick_to_command.lock().unwrap().clone();
-    let tick_end = rig.timing.tick_end.lock().unwrap().clone();
     let floor = peer.join().map_err(|_| "the peer panicked".to_string())??;
     let boards = suit_boards()
         .into_iter()
@@ -92,19 +92,49 @@ fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Plac
     eprintln!("run {k}: capacity search (stages of {stage_s} s)");
     let (cap_stages, capacity, limited) = capacity::search(&rig, 16, max_boards, stage_s, 4, load, |s| {
         eprintln!(
-            "  +{:>5} boards' worth ({} ids at {:.0} Hz): lost {}, pipeline CPU {}, tick end p99 {:.1} ms (max {:.1}), arrival→command p99 {:.1} ms, generator behind ≤ {:.1} ms{}{}",
-            s.extra_equiv, s.extra_boards, s.rate_hz, s.lost, s.cpu_load.map_or("-".into(), |c| format!("{:.1} %", 100.0 * c)), s.tick_end_p99_us / 1e3, s.tick_end_max_us as f64 / 1e3, s.arrival_to_command_p99_us as f64 / 1e3, s.generator_behind_us as f64 / 1e3,
+            "  +{:>5} boards' worth ({} ids at {:.0} Hz): lost {}, pipeline CPU {}, oldest sample age p99 {:.1} ms (max {:.1}), arrival→command p99 {:.1} ms, generator behind ≤ {:.1} ms{}{}",
+            s.extra_equiv, s.extra_boards, s.rate_hz, s.lost, s.cpu_load.map_or("-".into(), |c| format!("{:.1} %", 100.0 * c)), s.oldest_age_p99_us / 1e3, s.oldest_age_max_us as f64 / 1e3, s.arrival_to_command_p99_us as f64 / 1e3, s.generator_behind_us as f64 / 1e3,
             if s.pass { "  pass" } else { "  FAIL" },
             if s.generator_limited { " (generator below its rate)" } else { "" }
-        )
+        );
+        eprintln!("    {}", phases(&rig));
     })?;
     rig.stop()?;
-    Ok(Run { engaged_after_s, engaged, held_ticks, cpu_load, stages, tick_to_command, tick_end, boards, floor, cap_stages, capacity, capacity_generator_limited: limited })
+    Ok(Run { period_us, engaged_after_s, engaged, held_ticks, cpu_load, stages, boards, floor, cap_stages, capacity, capacity_generator_limited: limited })
+}
+
+/// Where the time of arrival → command goes: the suit's boards' phases (their newest samples'
+/// times modulo the period), and, for each arm, how long a tick waits after its chain's last
+/// board for the rest of the 7 (a tick runs when every sensor of the arms in use is in: after
+/// the board that ends the set, the one before the largest gap between consecutive phases).
+fn phases(rig: &Rig) -> String {
+    let period = rig.period_us;
+    let t: Vec<Option<i64>> = rig.pipeline.lock().unwrap().sensors.iter().map(|s| s.newest.map(|e| e.t_us)).collect();
+    let Some(Some(t0)) = t.first().copied() else { return "no samples".into() };
+    let phase: Vec<i64> = t.iter().map(|x| x.map_or(0, |x| (x - t0).rem_euclid(period))).collect();
+    let mut sorted = phase.clone();
+    sorted.sort();
+    // The set starts after the largest gap (circularly); positions count from there.
+    let gaps = (0..sorted.len()).map(|i| ((sorted[(i + 1) % sorted.len()] - sorted[i]).rem_euclid(period), i));
+    let (_, before_gap) = gaps.max().expect("7 sensors");
+    let start = sorted[(before_gap + 1) % sorted.len()];
+    let pos = |k: usize| (phase[k] - start).rem_euclid(period);
+    let tick = (0..phase.len()).map(pos).max().expect("7 sensors");
+    let shown: Vec<String> = Segment::ALL.iter().map(|s| format!("{} {:.1}", s.name(), phase[s.index()] as f64 / 1e3)).collect();
+    let waits: Vec<String> = hapsuit_core::arm::Side::BOTH
+        .into_iter()
+        .map(|side| {
+            let last = hapsuit_runtime::pipeline::body::chain(side).into_iter().map(|seg| pos(seg.index())).max().expect("a chain");
+            format!("{} {:.1} ms", side.name(), (tick - last) as f64 / 1e3)
+        })
+        .collect();
+    format!("boards' phases [ms mod period] {}; a tick's wait after the arm's own last board: {}", shown.join(", "), waits.join(", "))
 }
 
 /// The peer, placed as the pipeline, for `seconds` after a second's settling: the load generator
-/// (placed as the suit) plays the suit's 9 boards at 100 Hz.
-fn floor_peer(seconds: f64, pipe: &Placement, load: &Placement) -> Result<floor::FloorReport, String> {
+/// (placed as the suit) plays the suit's 9 boards at 100 Hz; the receiver's deadlines are the
+/// pipeline's, `period_us`.
+fn floor_peer(seconds: f64, period_us: i64, pipe: &Placement, load: &Placement) -> Result<floor::FloorReport, String> {
     let clock = Clock::real();
     let mut udp = UdpEndpoint::bind("127.0.0.1:0".parse().unwrap(), clock.clone()).map_err(|e| e.to_string())?;
     let addr = udp.local_addr().map_err(|e| e.to_string())?;
@@ -120,7 +150,7 @@ fn floor_peer(seconds: f64, pipe: &Placement, load: &Placement) -> Result<floor:
     let at = pipe.clone();
     let receiver = std::thread::spawn(move || {
         at.apply();
-        floor::run(&mut udp, &clock, SuitKey::from_bytes(KEY), 10_000, Duration::from_secs(1), Duration::from_secs_f64(seconds + 1.0)).map_err(|e| e.to_string())
+        floor::run(&mut udp, &clock, SuitKey::from_bytes(KEY), period_us, Duration::from_secs(1), Duration::from_secs_f64(seconds + 1.0)).map_err(|e| e.to_string())
     });
     let report = receiver.join().map_err(|_| "the do-nothing receiver panicked".to_string())?;
     generator.join().map_err(|_| "the load generator panicked".to_string())??;

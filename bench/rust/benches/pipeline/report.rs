@@ -3,12 +3,14 @@
 
 use hapsuit_runtime::stats::{Stage, StageSummary};
 
-use super::capacity::{cpu_bound_extra, StageResult};
+use super::capacity::{cpu_bound_extra, StageResult, AGE_BOUND_PERIODS};
 use super::floor::FloorReport;
 use super::affinity::Placement;
-use super::hist::Hist;
+use super::hist::Percentiles;
 
 pub struct Run {
+    /// The pipeline's tick period [µs].
+    pub period_us: i64,
     pub engaged_after_s: f64,
     /// Arms engaged (left, right) in the latency window.
     pub engaged: [bool; 2],
@@ -18,9 +20,6 @@ pub struct Run {
     /// The pipeline thread's CPU time over real time in the latency window.
     pub cpu_load: Option<f64>,
     pub stages: Vec<StageSummary>,
-    pub tick_to_command: Hist,
-    /// Scheduled tick → its end, in the latency window.
-    pub tick_end: Hist,
     /// (id, name, accepted, lost) over the latency window.
     pub boards: Vec<(u8, String, u64, u64)>,
     pub floor: FloorReport,
@@ -52,26 +51,30 @@ pub fn median(mut v: Vec<f64>) -> f64 {
     if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
 }
 
-/// Median p50 and p99 over runs of `f(run)`.
-fn med(runs: &[Run], f: impl Fn(&Run) -> Option<(f64, f64)>) -> Option<(f64, f64)> {
-    let v: Vec<(f64, f64)> = runs.iter().filter_map(f).collect();
-    (!v.is_empty()).then(|| (median(v.iter().map(|x| x.0).collect()), median(v.iter().map(|x| x.1).collect())))
+/// Median p50, p99 and max over runs of `f(run)`.
+pub fn med(runs: &[Run], f: impl Fn(&Run) -> Option<Percentiles>) -> Option<Percentiles> {
+    let v: Vec<Percentiles> = runs.iter().filter_map(f).collect();
+    (!v.is_empty()).then(|| Percentiles {
+        p50: median(v.iter().map(|x| x.p50).collect()),
+        p99: median(v.iter().map(|x| x.p99).collect()),
+        max: median(v.iter().map(|x| x.max).collect()),
+    })
 }
 
-fn stage(r: &Run, s: Stage) -> Option<(f64, f64)> {
-    r.stages.iter().find(|x| x.stage == s).filter(|x| x.count > 0).map(|x| (x.p50_us as f64, x.p99_us as f64))
+pub fn stage(r: &Run, s: Stage) -> Option<Percentiles> {
+    r.stages.iter().find(|x| x.stage == s).filter(|x| x.count > 0).map(|x| Percentiles { p50: x.p50_us as f64, p99: x.p99_us as f64, max: x.max_us as f64 })
 }
 
-fn row(name: &str, v: Option<(f64, f64)>, count: Option<f64>) {
+fn row(name: &str, v: Option<Percentiles>, count: Option<f64>) {
     match v {
-        Some((p50, p99)) => println!("  {name:<52} {p50:>9.0} {p99:>9.0} {:>10}", count.map_or(String::new(), |c| format!("{c:.0}"))),
-        None => println!("  {name:<52} {:>9} {:>9}", "-", "-"),
+        Some(p) => println!("  {name:<58} {:>8.0} {:>8.0} {:>8.0} {:>10}", p.p50, p.p99, p.max, count.map_or(String::new(), |c| format!("{c:.0}"))),
+        None => println!("  {name:<58} {:>8} {:>8} {:>8}", "-", "-", "-"),
     }
 }
 
-fn ratio(a: Option<(f64, f64)>, b: Option<(f64, f64)>) -> String {
+fn ratio(a: Option<Percentiles>, b: Option<Percentiles>) -> String {
     match (a, b) {
-        (Some((a50, a99)), Some((b50, b99))) => format!("p50 ×{:.2}, p99 ×{:.2}", a50 / b50.max(1.0), a99 / b99.max(1.0)),
+        (Some(a), Some(b)) => format!("p50 ×{:.2}, p99 ×{:.2}", a.p50 / b.p50.max(1.0), a.p99 / b.p99.max(1.0)),
         _ => "-".into(),
     }
 }
@@ -95,8 +98,9 @@ impl Summary {
             runs.iter().map(|r| r.engaged).collect::<Vec<_>>()
         );
         println!();
-        println!("  {:<52} {:>9} {:>9} {:>10}", "latency [µs]", "p50", "p99", "count/run");
+        println!("  {:<58} {:>8} {:>8} {:>8} {:>10}", "latency [µs]", "p50", "p99", "max", "count/run");
         let count = |s: Stage| Some(median(runs.iter().map(|r| r.stages.iter().find(|x| x.stage == s).map_or(0.0, |x| x.count as f64)).collect()));
+        let hist_count = |f: &dyn Fn(&Run) -> u64| Some(median(runs.iter().map(|r| f(r) as f64).collect()));
         for (s, what) in [
             (Stage::Decode, "pipeline: decode (authenticate + decode, per datagram)"),
             (Stage::Filter, "pipeline: filter (per IMU datagram, its samples)"),
@@ -107,35 +111,26 @@ impl Summary {
             row(what, med(runs, |r| stage(r, s)), count(s));
         }
         let a2c = med(runs, |r| stage(r, Stage::ArrivalToCommand));
-        let t2c = med(runs, |r| r.tick_to_command.p50_p99());
-        row("pipeline: arrival → command (to the tick's schedule)", a2c, count(Stage::ArrivalToCommand));
-        row("pipeline: scheduled tick → command at the robot", t2c, Some(median(runs.iter().map(|r| r.tick_to_command.count() as f64).collect())));
-        row("pipeline: scheduled tick → tick done (overrun past 10 000)", med(runs, |r| r.tick_end.p50_p99()), Some(median(runs.iter().map(|r| r.tick_end.count() as f64).collect())));
-        let transport = med(runs, |r| r.floor.transport.p50_p99());
-        let a2t = med(runs, |r| r.floor.arrival_to_tick.p50_p99());
-        let wake = med(runs, |r| r.floor.tick_wake.p50_p99());
-        println!("  peer, at the same time on the same cores: a do-nothing receiver (the pipeline's endpoint and 100 Hz loop; the suit's");
-        println!("  9 boards' packets, sizes and rate from the load generator):");
-        row("floor: transport (encode → read, loopback UDP)", transport, Some(median(runs.iter().map(|r| r.floor.datagrams as f64).collect())));
-        row("floor: arrival → tick (to the tick's schedule)", a2t, Some(median(runs.iter().map(|r| r.floor.arrival_to_tick.count() as f64).collect())));
-        row("floor: scheduled tick → loop awake", wake, Some(median(runs.iter().map(|r| r.floor.tick_wake.count() as f64).collect())));
+        let age = med(runs, |r| stage(r, Stage::OldestSampleAge));
+        row("pipeline: a tick's last sample's arrival → command", a2c, count(Stage::ArrivalToCommand));
+        row("pipeline: oldest sample a command used, its age", age, count(Stage::OldestSampleAge));
+        let transport = med(runs, |r| r.floor.transport.percentiles());
+        let f_a2c = med(runs, |r| r.floor.arrival_to_command.percentiles());
+        let f_age = med(runs, |r| r.floor.oldest_sample_age.percentiles());
+        println!("  peer, at the same time on the same cores: a do-nothing receiver (the pipeline's endpoint and event-driven");
+        println!("  loop; the suit's 9 boards' packets, sizes and rate from the load generator):");
+        row("floor: transport (encode → kernel stamp, loopback UDP)", transport, hist_count(&|r| r.floor.datagrams));
+        row("floor: kernel stamp → read (socket queue, wake-up)", med(runs, |r| r.floor.stamp_to_read.percentiles()), hist_count(&|r| r.floor.stamp_to_read.count()));
+        row("floor: last sample's arrival → command (all in)", f_a2c, hist_count(&|r| r.floor.arrival_to_command.count()));
+        row("floor: newest arrival → command at a deadline (one late)", med(runs, |r| r.floor.arrival_to_deadline_command.percentiles()), hist_count(&|r| r.floor.arrival_to_deadline_command.count()));
+        row("floor: oldest sample's age at the command", f_age, hist_count(&|r| r.floor.oldest_sample_age.count()));
         println!();
         println!("  ratios, pipeline / do-nothing floor:");
-        println!("    scheduled tick → command vs → loop awake:   {}  (the pipeline's own work and wake-up against a bare wake-up)", ratio(t2c, wake));
-        println!("    arrival → command vs arrival → tick:        {}  (the wait for the tick: set by the boards' phases against", ratio(a2c, a2t));
-        println!("      the tick — the suit's 7 boards have random clock offsets, the generator's are evenly spread — not by work)");
-        if let (Some(a), Some(t), Some(tr)) = (a2c, t2c, transport) {
-            println!(
-                "  end to end, sample on the wire → robot command ≈ transport + arrival→command + tick→command = {:.0} µs p50 (p99 each below {:.0} + {:.0} + {:.0})",
-                tr.0 + a.0 + t.0, tr.1, a.1, t.1
-            );
-        }
-        let compute: f64 = [Stage::Decode, Stage::Filter, Stage::Body, Stage::Mapping, Stage::Clik].iter().filter_map(|&s| med(runs, |r| stage(r, s))).map(|x| x.0).sum();
-        if let Some(a) = a2c {
-            println!(
-                "  better than the tick: an event-driven step (command on each sample's arrival) would cost its stages, ≈ {compute:.0} µs p50 (sum of the stage p50s, derived), {:.0}× less than arrival → command's p50; the 100 Hz tick's wait (half a period on average) dominates",
-                a.0 / compute.max(1.0)
-            );
+        println!("    last sample's arrival → command:  {}  (the pipeline's own work and wake-up against a bare receiver's)", ratio(a2c, f_a2c));
+        println!("    oldest sample's age:              {}  (set by the boards' phases: the suit's 7 boards have random", ratio(age, f_age));
+        println!("      clock offsets, the generator's are evenly spread — not by work)");
+        if let (Some(a), Some(tr)) = (a2c, transport) {
+            println!("  end to end, sample on the wire → robot command ≈ transport + arrival → command = {:.0} µs p50 (p99 each below {:.0} + {:.0})", tr.p50 + a.p50, tr.p99, a.p99);
         }
         println!(
             "  ticks of the window in which the robot held (stale data after a stall of the machine), per run: {:?}",
@@ -158,9 +153,9 @@ impl Summary {
         }
         println!();
         println!("  capacity, one core (the pipeline thread pinned); {} s stages of extra IMU boards' packets on top of the suit's 9 boards.", self.stage_s);
-        println!("  criterion: a stage passes when no board lost a packet (no sequence gap, as many accepted as sent) and at least");
-        println!("  99 % of the ticks ended before the next one was due (10 ms after their own schedule); a failed stage is tried");
-        println!("  again and fails when both tries do; doubling from 16 extra boards, then bisecting; a stage where the generator");
+        println!("  criterion: a stage passes when no board lost a packet (no sequence gap, as many accepted as sent) and the loop");
+        println!("  kept up: the commands' oldest-sample age p99 ≤ {AGE_BOUND_PERIODS} periods of the pipeline's rate (a set of samples spans");
+        println!("  a period, and the loop at most one behind); a failed stage is tried again and fails when both tries do; doubling from 16 extra boards, then bisecting; a stage where the generator");
         println!("  could not hold 95 % of its rate ends the search (marked ?).");
         println!("  extra boards are authenticated, decoded, sequenced and counted like the suit's; only the 7 segments' boards are filtered.");
         for (k, r) in runs.iter().enumerate() {

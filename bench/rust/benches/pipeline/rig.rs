@@ -28,7 +28,6 @@ use hapsuit_simsuit::world::{body_for_seed, WorldConfig};
 use hapsuit_simsuit::SuitConfig;
 
 use super::affinity::Placement;
-use super::timed_backend::{CommandTiming, TimedBackend};
 
 pub const URDF: &str = include_str!("../../../../assets/robots/baxter/baxter.urdf");
 const SCENE: &str = include_str!("../../../../assets/scenes/pick_place.toml");
@@ -42,7 +41,6 @@ pub struct Rig {
     pub clock: Clock,
     pub addr: SocketAddr,
     pub period_us: i64,
-    pub timing: Arc<CommandTiming>,
     /// The pipeline thread's CPU-time clock (`pthread_getcpuclockid`), once it runs.
     cpu_clock: Arc<OnceLock<libc::clockid_t>>,
     stop: Arc<AtomicBool>,
@@ -68,15 +66,14 @@ impl Rig {
         let clock = Clock::real();
         let subject = body_for_seed(seed).0.subject;
         let scene = Scene::from_toml(SCENE).map_err(|e| e.to_string())?;
-        let mut params = PipelineParams::new([arm(Side::Left, &subject), arm(Side::Right, &subject)], SimBaxterParams::default().table_z_m);
+        let params = PipelineParams::new([arm(Side::Left, &subject), arm(Side::Right, &subject)], SimBaxterParams::default().table_z_m);
         let period_us = (1e6 / params.rate_hz).round() as i64;
         let mut sim = SimBaxter::new(URDF, SimBaxterParams::default()).map_err(|e| e.to_string())?;
         for o in &scene.objects {
             let [x, y] = o.start_xy_m;
             sim.objects.push(SimObject::preset(&o.name, x, y, sim.params.table_z_m).ok_or(format!("unknown object {}", o.name))?);
         }
-        let timing = Arc::new(CommandTiming::default());
-        let backend = TimedBackend::new(Box::new(SimBackend::new(sim)), clock.clone(), period_us, timing.clone());
+        let backend = SimBackend::new(sim);
         let key = SuitKey::from_bytes(KEY);
         let pipeline = Pipeline::new(params, key.clone(), seed as u32 ^ 0x5eed, URDF, Box::new(backend)).map_err(|e| e.to_string())?;
         let pipeline = Arc::new(Mutex::new(pipeline));
@@ -111,7 +108,7 @@ impl Rig {
                 hapsuit_simsuit::run(&config, &c, &s)
             })
         };
-        Ok(Rig { pipeline, clock, addr, period_us, timing, cpu_clock, stop, pipeline_thread, suit_thread })
+        Ok(Rig { pipeline, clock, addr, period_us, cpu_clock, stop, pipeline_thread, suit_thread })
     }
 
     fn check_running(&self) -> Result<(), String> {
@@ -151,8 +148,6 @@ impl Rig {
                 // The suit's press is 0.3 s long: judge 1.5 s after the driving began.
                 let settled = driving_since.is_some_and(|t| t.elapsed() > Duration::from_millis(1500));
                 if settled && engaged.iter().any(|&e| e) {
-                    let origin = p.view.t_us - p.view.ticks as i64 * self.period_us;
-                    self.timing.origin_us.store(origin, Ordering::Relaxed);
                     return Ok((t0.elapsed().as_secs_f64(), engaged));
                 }
                 let awaiting = p.view.hold == Some(HoldReason::AwaitingClutch) || (settled && !engaged.iter().any(|&e| e));
@@ -194,10 +189,9 @@ impl Rig {
             .collect()
     }
 
-    /// Forgets the latency measured so far (stages, tick→command, tick ends).
+    /// Forgets the pipeline's latency figures measured so far.
     pub fn reset_latency(&self) {
         self.pipeline.lock().unwrap().latency.reset();
-        self.timing.reset();
     }
 
     /// Waits until `done()` (checked every 5 ms), failing if the pipeline or the suit stopped.
