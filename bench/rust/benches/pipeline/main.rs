@@ -75,7 +75,6 @@ fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Plac
     rig.wait_until(|| std::time::Instant::now() >= end)?;
     let cpu_load = rig.pipeline_cpu_s().zip(cpu0).map(|(c1, c0)| (c1 - c0) / wall0.elapsed().as_secs_f64());
     let after = rig.board_counts();
-    eprintln!("run {k}: {}", phases(&rig));
     let (stages, held_ticks) = {
         let p = rig.pipeline.lock().unwrap();
         (p.latency.summaries(), p.view.hold_ticks - held0)
@@ -96,39 +95,10 @@ fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Plac
             s.extra_equiv, s.extra_boards, s.rate_hz, s.lost, s.cpu_load.map_or("-".into(), |c| format!("{:.1} %", 100.0 * c)), s.oldest_age_p99_us / 1e3, s.oldest_age_max_us as f64 / 1e3, s.arrival_to_command_p99_us as f64 / 1e3, s.generator_behind_us as f64 / 1e3,
             if s.pass { "  pass" } else { "  FAIL" },
             if s.generator_limited { " (generator below its rate)" } else { "" }
-        );
-        eprintln!("    {}", phases(&rig));
+        )
     })?;
     rig.stop()?;
     Ok(Run { period_us, engaged_after_s, engaged, held_ticks, cpu_load, stages, boards, floor, cap_stages, capacity, capacity_generator_limited: limited })
-}
-
-/// Where the time of arrival → command goes: the suit's boards' phases (their newest samples'
-/// times modulo the period), and, for each arm, how long a tick waits after its chain's last
-/// board for the rest of the 7 (a tick runs when every sensor of the arms in use is in: after
-/// the board that ends the set, the one before the largest gap between consecutive phases).
-fn phases(rig: &Rig) -> String {
-    let period = rig.period_us;
-    let t: Vec<Option<i64>> = rig.pipeline.lock().unwrap().sensors.iter().map(|s| s.newest.map(|e| e.t_us)).collect();
-    let Some(Some(t0)) = t.first().copied() else { return "no samples".into() };
-    let phase: Vec<i64> = t.iter().map(|x| x.map_or(0, |x| (x - t0).rem_euclid(period))).collect();
-    let mut sorted = phase.clone();
-    sorted.sort();
-    // The set starts after the largest gap (circularly); positions count from there.
-    let gaps = (0..sorted.len()).map(|i| ((sorted[(i + 1) % sorted.len()] - sorted[i]).rem_euclid(period), i));
-    let (_, before_gap) = gaps.max().expect("7 sensors");
-    let start = sorted[(before_gap + 1) % sorted.len()];
-    let pos = |k: usize| (phase[k] - start).rem_euclid(period);
-    let tick = (0..phase.len()).map(pos).max().expect("7 sensors");
-    let shown: Vec<String> = Segment::ALL.iter().map(|s| format!("{} {:.1}", s.name(), phase[s.index()] as f64 / 1e3)).collect();
-    let waits: Vec<String> = hapsuit_core::arm::Side::BOTH
-        .into_iter()
-        .map(|side| {
-            let last = hapsuit_runtime::pipeline::body::chain(side).into_iter().map(|seg| pos(seg.index())).max().expect("a chain");
-            format!("{} {:.1} ms", side.name(), (tick - last) as f64 / 1e3)
-        })
-        .collect();
-    format!("boards' phases [ms mod period] {}; a tick's wait after the arm's own last board: {}", shown.join(", "), waits.join(", "))
 }
 
 /// The peer, placed as the pipeline, for `seconds` after a second's settling: the load generator
