@@ -239,6 +239,28 @@ fn a_tick_s_samples_are_in_once_every_sensor_of_the_arms_in_use_has_a_new_one() 
     }
     p.tick(t + 9_100).unwrap();
     assert!(!p.samples_in());
+    // The right arm engaged alone: the torso and the right arm's sensors are enough (its command
+    // does not wait for the held left arm's boards); the left ones still count once it engages.
+    p.calibration.result = Some(Calibration {
+        heading_rad: 0.0,
+        mountings: Segment::ALL.iter().map(|s| (*s, UnitQuaternion::identity())).collect(),
+        residuals: vec![],
+    });
+    let t = run(&mut p, &mut bs, t + 9_100, 2, true);
+    assert!(p.command(Event::Engage(Side::Right)).changed);
+    let mut t = run(&mut p, &mut bs, t, 1, true);
+    for engaged_left in [false, true] {
+        for (n, i) in [0, 4, 5, 6, 1, 2, 3].into_iter().enumerate() {
+            let bytes = bs[i].imu(t + 8_000);
+            p.datagram(&bytes, bs[i].addr, t + 9_000).unwrap();
+            let want = if engaged_left { n == 6 } else { n >= 3 };
+            assert_eq!(p.samples_in(), want, "left engaged {engaged_left}, after board {i} ({:?})", Segment::ALL[i]);
+        }
+        p.tick(t + 9_100).unwrap();
+        t = run(&mut p, &mut bs, t + 10_000, 1, true);
+        assert!(p.command(Event::Engage(Side::Left)).ok);
+        t = run(&mut p, &mut bs, t, 1, true);
+    }
     // A back end with the left arm only: the torso and the left arm's sensors are enough.
     let names = [vec!["left_s0".to_string()], vec![]];
     let left_only = hapsuit_runtime::replay::backend::RecordedRobot::new(vec![], names);

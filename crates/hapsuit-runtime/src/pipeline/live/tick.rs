@@ -61,10 +61,17 @@ impl Pipeline {
         Ok(())
     }
 
-    /// Whether the samples the next tick needs are in: every sensor of the chains of the arms in
-    /// use has had one since the last tick (the live loop ticks on that, [`super::super::schedule`]).
+    /// Whether the samples the next tick needs are in: every sensor of the chains of the engaged
+    /// arms has had one since the last tick, or, while no arm is engaged (warm-up, calibration,
+    /// between clutch presses), of every arm in use. The live loop ticks on that
+    /// ([`super::super::schedule`]). An arm that is held is commanded nothing new, so the right
+    /// arm's command does not wait for a left-arm board (that wait was the whole 6 ms median of
+    /// arrival → command with one arm engaged, `make bench-pipeline`); the held arm's samples are
+    /// filtered as they come and used at the next tick.
     pub fn samples_in(&self) -> bool {
-        let mut sides = Side::BOTH.into_iter().filter(|s| self.in_use[side_index(*s)]).peekable();
+        let engaged = Side::BOTH.map(|s| self.in_use[side_index(s)] && self.engagement.engaged(s));
+        let needed = if engaged.contains(&true) { engaged } else { self.in_use };
+        let mut sides = Side::BOTH.into_iter().filter(|s| needed[side_index(*s)]).peekable();
         sides.peek().is_some() && sides.flat_map(chain).all(|seg| self.fresh[seg.index()])
     }
 
