@@ -13,6 +13,7 @@
 
 pub mod attack;
 pub mod impair;
+pub mod in_flight;
 pub mod proxy;
 
 pub use attack::{AttackCounts, Attacks};

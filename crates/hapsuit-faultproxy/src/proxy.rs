@@ -3,8 +3,7 @@
 //! poll wakes the loop when a datagram arrives or the next one is due, so the delays hold to
 //! the loop's wake-up latency, not to a polling period.
 
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap, VecDeque};
+use std::collections::{HashMap, VecDeque};
 use std::io::ErrorKind as IoKind;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -19,6 +18,7 @@ use rand_xorshift::XorShiftRng;
 
 use crate::attack::{self, AttackCounts, Attacks, Kind};
 use crate::impair::{Channel, DirectionStats, Impairment};
+use crate::in_flight::InFlight;
 
 /// Everything `hapsuit fault-proxy` takes.
 #[derive(Debug, Clone)]
@@ -81,10 +81,9 @@ enum From {
     Attacker,
 }
 
-#[derive(Debug, PartialEq, Eq, PartialOrd, Ord)]
+/// A datagram in flight: the socket it leaves from, where to, what.
+#[derive(Debug, Clone)]
 struct Queued {
-    due_us: i64,
-    order: u64,
     from: From,
     to: SocketAddr,
     bytes: Vec<u8>,
@@ -173,8 +172,7 @@ impl Proxy {
         let cfg = self.config.clone();
         let mut rng = XorShiftRng::seed_from_u64(cfg.seed);
         let (mut up, mut down) = (Channel::new(cfg.to_host), Channel::new(cfg.to_board));
-        let mut queue: BinaryHeap<Reverse<Queued>> = BinaryHeap::new();
-        let mut order = 0u64;
+        let mut queue: InFlight<Queued> = InFlight::default();
         let mut delays = Vec::with_capacity(2);
         let mut kept: VecDeque<(i64, usize, Vec<u8>)> = VecDeque::new();
         let mut counts = AttackCounts::default();
@@ -195,7 +193,7 @@ impl Proxy {
             if now >= end_us {
                 break;
             }
-            let next_due = queue.peek().map_or(end_us, |Reverse(q)| q.due_us);
+            let next_due = queue.next_due_us().unwrap_or(end_us);
             let next_att = next_attack.iter().flatten().fold(f64::INFINITY, |a, b| a.min(*b));
             let wake = (next_due.min(end_us) as f64).min(next_att);
             let wait = clock.to_real((wake - now as f64).max(0.0) as i64).min(Duration::from_millis(5));
@@ -222,10 +220,7 @@ impl Proxy {
                 if keep && !delays.is_empty() && kept.len() < MAX_KEPT {
                     kept.push_back((now, k, buf[..n].to_vec()));
                 }
-                for d in &delays {
-                    order += 1;
-                    queue.push(Reverse(Queued { due_us: now + d, order, from: From::Board(k), to: cfg.host, bytes: buf[..n].to_vec() }));
-                }
+                queue.send(now, &delays, Queued { from: From::Board(k), to: cfg.host, bytes: buf[..n].to_vec() });
             }
             // Host → boards.
             for k in 0..self.upstream.len() {
@@ -239,10 +234,7 @@ impl Proxy {
                     };
                     let now = clock.now_us();
                     down.deliver(&mut rng, now, &mut delays);
-                    for d in &delays {
-                        order += 1;
-                        queue.push(Reverse(Queued { due_us: now + d, order, from: From::Listen, to: self.boards[k], bytes: buf[..n].to_vec() }));
-                    }
+                    queue.send(now, &delays, Queued { from: From::Listen, to: self.boards[k], bytes: buf[..n].to_vec() });
                 }
             }
             while self.attacker.recv_from(&mut buf).is_ok() {}
@@ -276,14 +268,12 @@ impl Proxy {
                     let Some((k, bytes)) = bytes else { continue };
                     let from = if kind.from_board() { From::Board(k) } else { From::Attacker };
                     counts.0[kind as usize] += 1;
-                    order += 1;
-                    queue.push(Reverse(Queued { due_us: now, order, from, to: cfg.host, bytes }));
+                    queue.push(now, Queued { from, to: cfg.host, bytes });
                 }
             }
             // Whatever is due goes out.
             let now = clock.now_us();
-            while queue.peek().is_some_and(|Reverse(q)| q.due_us <= now) {
-                let Reverse(q) = queue.pop().expect("peeked");
+            while let Some((_, q)) = queue.pop_due(now) {
                 // A refused or full destination loses the datagram, as a network would.
                 let _ = self.socket(q.from).send_to(&q.bytes, q.to);
             }

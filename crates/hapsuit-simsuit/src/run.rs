@@ -6,8 +6,6 @@
 //! The boards stamp as firmware does: a host packet with its arrival (the socket's kernel stamp),
 //! a board packet when it leaves (spec/sim-suit.md, "Board clocks").
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -17,6 +15,7 @@ use hapsuit_proto::{
     Pong, Received, SuitKey, MAX_PACKET_LEN,
 };
 use hapsuit_faultproxy::impair::{Channel, DirectionStats, Impairment};
+use hapsuit_faultproxy::in_flight::InFlight;
 use hapsuit_runtime::clock::Clock;
 use hapsuit_runtime::udp::UdpEndpoint;
 
@@ -89,15 +88,6 @@ pub struct SuitReport {
     pub task_done: bool,
 }
 
-/// A datagram waiting in the network.
-#[derive(PartialEq, Eq, PartialOrd, Ord)]
-struct InFlight {
-    due_us: i64,
-    order: u64,
-    board: usize,
-    bytes: Vec<u8>,
-}
-
 struct Board {
     report: BoardReport,
     link: BoardLink,
@@ -112,11 +102,10 @@ struct Board {
 }
 
 /// Sends every datagram of `queue` due by simulation time `t_us` from its board's socket.
-fn deliver_due(queue: &mut BinaryHeap<Reverse<InFlight>>, boards: &mut [Board], t_us: i64, host: SocketAddr) {
-    while queue.peek().is_some_and(|Reverse(f)| f.due_us <= t_us) {
-        let Reverse(f) = queue.pop().expect("peeked");
+fn deliver_due(queue: &mut InFlight<(usize, Vec<u8>)>, boards: &mut [Board], t_us: i64, host: SocketAddr) {
+    while let Some((_, (board, bytes))) = queue.pop_due(t_us) {
         // A host that is not (yet) listening refuses: the datagram is lost, as on WiFi.
-        let _ = boards[f.board].socket.send_to(&f.bytes, host);
+        let _ = boards[board].socket.send_to(&bytes, host);
     }
 }
 
@@ -149,8 +138,8 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
             rx_rejected: 0,
         });
     }
-    let mut queue: BinaryHeap<Reverse<InFlight>> = BinaryHeap::new();
-    let mut order = 0u64;
+    // The datagrams waiting in the network: (board, bytes).
+    let mut queue = InFlight::default();
     let mut truth_rows = Vec::new();
     let start_us = clock.now_us();
     let end_us = (duration_s * 1e6) as i64;
@@ -176,14 +165,11 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         // impaired network holds it): a stamp from the loop's start would carry the loop's work
         // as a board → host delay, and a one-way delay biases the clock sync by half of it.
         let board_now = |b: &Board| b.report.clock.board_us(link_t(clock.now_us()));
-        let mut send = |world: &mut World, boards: &mut [Board], queue: &mut BinaryHeap<Reverse<InFlight>>, i: usize, packet: Packet| {
+        let mut send = |world: &mut World, boards: &mut [Board], queue: &mut InFlight<(usize, Vec<u8>)>, i: usize, packet: Packet| {
             let mut out = [0u8; MAX_PACKET_LEN];
             let Ok(len) = encode(&packet, &config.key, &mut out) else { return };
             boards[i].net.deliver(&mut world.rng, t_us, &mut delays_us);
-            for delay_us in &delays_us {
-                order += 1;
-                queue.push(Reverse(InFlight { due_us: t_us + delay_us, order, board: i, bytes: out[..len].to_vec() }));
-            }
+            queue.send(t_us, &delays_us, (i, out[..len].to_vec()));
             deliver_due(queue, boards, t_us, config.host);
         };
         // Host packets: handshake, pings, set-points.

@@ -17,11 +17,11 @@
 //! The truth is exact: a board reads `SimBoardClock::board_us` of the simulation time, and host
 //! time = [`T0_US`] + simulation time.
 
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::HashMap;
 use std::net::SocketAddr;
 
 use hapsuit_faultproxy::impair::{Channel, Impairment};
+use hapsuit_faultproxy::in_flight::InFlight;
 use hapsuit_proto::{
     decode, encode_to_array, BoardAction, BoardLink, BoardLinkParams, Capabilities, FirmwareVersion, Heartbeat, ImuPacket, ImuSettings, Packet,
     Payload, Pong, SuitKey, Window,
@@ -43,11 +43,9 @@ const BOARD_PHASE_US: i64 = 377;
 const DATA_PERIOD_US: u64 = 10_000;
 const BOARDS: u8 = 9;
 
-/// A datagram in the network.
-#[derive(PartialEq, Eq, PartialOrd, Ord)]
-struct InFlight {
-    due_us: i64,
-    order: u64,
+/// A datagram in the network: to or from which board, which way, what.
+#[derive(Clone)]
+struct Datagram {
     board: usize,
     to_board: bool,
     bytes: Vec<u8>,
@@ -73,8 +71,7 @@ struct Net {
     rng: XorShiftRng,
     to_host: Channel,
     to_board: Channel,
-    queue: BinaryHeap<Reverse<InFlight>>,
-    order: u64,
+    queue: InFlight<Datagram>,
     delays: Vec<i64>,
 }
 
@@ -82,10 +79,7 @@ impl Net {
     fn send(&mut self, now_us: i64, board: usize, to_board: bool, bytes: &[u8]) {
         let channel = if to_board { &mut self.to_board } else { &mut self.to_host };
         channel.deliver(&mut self.rng, now_us, &mut self.delays);
-        for d in &self.delays {
-            self.order += 1;
-            self.queue.push(Reverse(InFlight { due_us: now_us + d, order: self.order, board, to_board, bytes: bytes.to_vec() }));
-        }
+        self.queue.send(now_us, &self.delays, Datagram { board, to_board, bytes: bytes.to_vec() });
     }
 }
 
@@ -126,8 +120,7 @@ pub fn run(seed: u64, net: Impairment, duration_s: f64) -> Vec<BoardErrors> {
         rng: XorShiftRng::seed_from_u64(seed ^ 0x5eed),
         to_host: Channel::new(net),
         to_board: Channel::new(net),
-        queue: BinaryHeap::new(),
-        order: 0,
+        queue: InFlight::default(),
         delays: Vec::with_capacity(2),
     };
     let mut receiver = Receiver::new(key.clone(), ReceiverParams::default(), 0xC10C ^ seed as u32);
@@ -136,18 +129,17 @@ pub fn run(seed: u64, net: Impairment, duration_s: f64) -> Vec<BoardErrors> {
     let end_us = T0_US + (duration_s * 1e6) as i64;
     let (mut next_tick, mut next_loop) = (T0_US, T0_US + BOARD_PHASE_US);
     loop {
-        let next_due = net.queue.peek().map_or(i64::MAX, |Reverse(f)| f.due_us);
+        let next_due = net.queue.next_due_us().unwrap_or(i64::MAX);
         let now = next_tick.min(next_loop).min(next_due);
         if now > end_us {
             break;
         }
         // The network: what arrives now.
-        while net.queue.peek().is_some_and(|Reverse(f)| f.due_us <= now) {
-            let Reverse(f) = net.queue.pop().expect("peeked");
+        while let Some((due_us, f)) = net.queue.pop_due(now) {
             if f.to_board {
-                boards[f.board].inbox.push((f.due_us, f.bytes));
+                boards[f.board].inbox.push((due_us, f.bytes));
             } else {
-                receiver.datagram(&f.bytes, boards[f.board].addr, f.due_us);
+                receiver.datagram(&f.bytes, boards[f.board].addr, due_us);
             }
         }
         if now == next_loop {
