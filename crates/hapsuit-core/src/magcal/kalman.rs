@@ -108,10 +108,47 @@ const P_INDEX: [[usize; 4]; 4] = [[0, 1, 2, 3], [1, 4, 5, 6], [2, 5, 7, 8], [3, 
 /// Where P_kk is in `HardIronKalman::p`.
 const P_DIAGONAL: [usize; 4] = [0, 4, 7, 9];
 
+/// `v ≥ b²` decides `√v ≥ b` (for b ≥ 0 and the correctly rounded, monotone square root) only
+/// where v is clear of the rounded b² by more than its rounding: this factor puts the threshold
+/// above (or, its reciprocal's counterpart `1 − 4ε`, below) the exact b² whatever b² rounded to.
+const ABOVE_ROUNDING: f64 = 1.0 + 4.0 * f64::EPSILON;
+const BELOW_ROUNDING: f64 = 1.0 - 4.0 * f64::EPSILON;
+
+/// The constants `update` compares against, derived once from the parameters, so that the square
+/// roots of eq. (15)'s ‖ω‖ and of the convergence test's field strength are taken only near their
+/// thresholds: the same decisions and the same R to the bit, without a root per reading.
+#[derive(Clone, Copy, Debug)]
+struct Thresholds {
+    /// Above this ‖ω‖², ‖ω‖ ≥ l for certain, so eq. (15)'s R = 1/l (`inv_l`).
+    rate2_above_l: f64,
+    /// 1/l, eq. (15)'s R at ‖ω‖ ≥ l (the same division `1/min(‖ω‖, l)` makes there).
+    inv_l: f64,
+    /// Within these R_B² [µT²], R_B is within `field_min_ut..=field_max_ut` for certain.
+    field2_inside: (f64, f64),
+}
+
+impl Thresholds {
+    fn new(p: &MagCalParams) -> Self {
+        let l = p.min_rate_rad_s;
+        let (lo, hi) = (p.field_min_ut, p.field_max_ut);
+        // Where a square underflows (or overflows), the smallest normal (largest finite) number
+        // still decides on the safe side.
+        let lo2 = if lo == 0.0 { 0.0 } else { (lo * lo * ABOVE_ROUNDING).max(f64::MIN_POSITIVE) };
+        let hi2 = if hi.is_finite() { (hi * hi * BELOW_ROUNDING).min(f64::MAX) } else { hi * hi };
+        Self {
+            // At least the smallest normal number, so that l = 0 keeps ‖ω‖ = 0's R = ∞ (`None`).
+            rate2_above_l: (l * l * ABOVE_ROUNDING).max(f64::MIN_POSITIVE),
+            inv_l: 1.0 / l,
+            field2_inside: (lo2, hi2),
+        }
+    }
+}
+
 /// The calibration's state: estimate x = (c, k), covariance P, counters.
 #[derive(Clone, Debug)]
 pub struct HardIronKalman {
     params: MagCalParams,
+    thresholds: Thresholds,
     /// (c_x, c_y, c_z) [µT], k = ‖c‖² − R_B² [µT²].
     x: Vector4<f64>,
     /// P's upper triangle, indexed through `P_INDEX`.
@@ -124,7 +161,7 @@ pub struct HardIronKalman {
 
 impl HardIronKalman {
     pub fn new(params: MagCalParams) -> Self {
-        Self { params, x: Vector4::zeros(), p: [0.0; 10], started: false, converged: false, updates: 0 }
+        Self { params, thresholds: Thresholds::new(&params), x: Vector4::zeros(), p: [0.0; 10], started: false, converged: false, updates: 0 }
     }
 
     pub fn params(&self) -> &MagCalParams {
@@ -138,7 +175,13 @@ impl HardIronKalman {
 
     /// The radius R_B = √(‖c‖² − k) of the sphere [µT], i.e. the field's strength.
     pub fn field_strength_ut(&self) -> f64 {
-        (self.offset_ut().norm_squared() - self.x[3]).max(0.0).sqrt()
+        self.field_strength2_ut2().sqrt()
+    }
+
+    /// R_B² = max(‖c‖² − k, 0) [µT²].
+    #[inline(always)]
+    fn field_strength2_ut2(&self) -> f64 {
+        (self.offset_ut().norm_squared() - self.x[3]).max(0.0)
     }
 
     /// The state (c_x, c_y, c_z, k) and its covariance P (units µT, µT²; µT², µT³, µT⁴).
@@ -155,12 +198,14 @@ impl HardIronKalman {
 
     fn check_converged(&self) -> bool {
         let t = self.params.converged_ut * self.params.converged_ut;
-        // The field strength (a square root) only once the variances pass.
-        self.started
-            && self.p[P_DIAGONAL[0]] < t
-            && self.p[P_DIAGONAL[1]] < t
-            && self.p[P_DIAGONAL[2]] < t
-            && (self.params.field_min_ut..=self.params.field_max_ut).contains(&self.field_strength_ut())
+        // The field strength only once the variances pass, and its square root only when R_B² is
+        // within rounding of a bound (`Thresholds`): the same answer as comparing R_B itself.
+        let field_ok = || {
+            let f2 = self.field_strength2_ut2();
+            let (lo2, hi2) = self.thresholds.field2_inside;
+            (f2 >= lo2 && f2 <= hi2) || (self.params.field_min_ut..=self.params.field_max_ut).contains(&f2.sqrt())
+        };
+        self.started && self.p[P_DIAGONAL[0]] < t && self.p[P_DIAGONAL[1]] < t && self.p[P_DIAGONAL[2]] < t && field_ok()
     }
 
     /// The number of readings that updated the estimate.
@@ -222,9 +267,16 @@ impl HardIronKalman {
     /// `None` when the reading is not used (R = ∞).
     #[inline(always)]
     fn measurement_noise(&self, y_ut2: f64, gyr_rad_s: &Vector3<f64>) -> Option<f64> {
-        let w2 = gyr_rad_s.norm_squared();
+        self.noise_at_rate2(y_ut2, gyr_rad_s.norm_squared())
+    }
+
+    /// `measurement_noise` given ‖ω‖² = `w2` [rad²/s²].
+    #[inline(always)]
+    fn noise_at_rate2(&self, y_ut2: f64, w2: f64) -> Option<f64> {
         let l = self.params.min_rate_rad_s;
         match self.params.rate_law {
+            // Eq. (15): 1/min(‖ω‖, l), which is 1/l for certain above `rate2_above_l` (no root).
+            RateLaw::Paper if w2 >= self.thresholds.rate2_above_l => Some(self.thresholds.inv_l),
             RateLaw::Paper if w2 > 0.0 => Some(1.0 / w2.sqrt().min(l)),
             RateLaw::Gated if w2 > l * l => {
                 let sigma_y = 2.0 * self.params.field_noise_ut;
@@ -318,6 +370,37 @@ mod tests {
         assert_eq!(rg(0.5 * l), None);
         assert_eq!(rg(2.0), Some(4.0 * y / 2.0));
         assert_eq!(rg(4.0), Some(4.0 * y / 4.0));
+    }
+
+    /// `f` and the ulps around it.
+    fn around(f: f64) -> impl Iterator<Item = f64> {
+        (-40i64..=40).map(move |k| f64::from_bits((f.to_bits() as i64 + k).max(0) as u64))
+    }
+
+    #[test]
+    fn the_thresholds_decide_as_the_square_roots_do_to_the_bit() {
+        // Eq. (15)'s R and the convergence test's field range without their roots (`Thresholds`)
+        // against the roots themselves, at and a few ulps around each bound, for bounds whose
+        // squares round up, round down and are exact (and l = 0).
+        for l in [0.2, 0.1, 1.0 / 3.0, 0.7, 1e-3, 2.0, 0.0, 1e-200, 1e200] {
+            let cal = HardIronKalman::new(MagCalParams { min_rate_rad_s: l, ..MagCalParams::default() });
+            for w2 in around(l * l).chain([0.0, f64::MIN_POSITIVE, 1e-300, 1e300, f64::INFINITY]) {
+                let printed = (w2 > 0.0).then(|| 1.0 / w2.sqrt().min(l));
+                let got = cal.noise_at_rate2(2500.0, w2);
+                assert_eq!(got.map(f64::to_bits), printed.map(f64::to_bits), "l = {l}, ‖ω‖² = {w2:e}");
+            }
+        }
+        for (lo, hi) in [(22.0, 67.0), (0.1, 1.0 / 3.0), (1.1, 1e200), (1e-200, 2.0), (0.0, f64::INFINITY), (30.0, 20.0)] {
+            let mut cal = HardIronKalman::new(MagCalParams { field_min_ut: lo, field_max_ut: hi, ..MagCalParams::default() });
+            cal.start(2500.0);
+            cal.p = [0.0; 10];
+            for f2 in around(lo * lo).chain(around(hi * hi)).chain([0.0, f64::MIN_POSITIVE, 1e-300, 1.0, 1e4, f64::MAX, f64::INFINITY]) {
+                // c = 0, so R_B² = −k.
+                cal.x = Vector4::new(0.0, 0.0, 0.0, -f2);
+                let printed = (lo..=hi).contains(&cal.field_strength_ut());
+                assert_eq!(cal.check_converged(), printed, "field {lo}..={hi} µT, R_B² = {f2:e}");
+            }
+        }
     }
 
     #[test]
