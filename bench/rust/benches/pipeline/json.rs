@@ -53,6 +53,19 @@ struct PipelineJson {
     capacity_cpu_bound_boards: Option<f64>,
     /// The machine's load while the figures were taken (other work shares these cores).
     load: Load,
+    /// What ran beside the pipeline in the latency window.
+    beside: Beside,
+}
+
+#[derive(Serialize)]
+struct Beside {
+    /// The run was recorded (as `hapsuit demo` records it).
+    recording: bool,
+    /// The dashboard's reads of the pipeline's state [Hz], or none.
+    dashboard_hz: Option<f64>,
+    /// Both arms were asked to be engaged; per run, the arms (left, right) engaged throughout.
+    both_arms: bool,
+    engaged: Vec<[bool; 2]>,
 }
 
 #[derive(Serialize)]
@@ -90,6 +103,12 @@ pub fn write(summary: &Summary, path: &Path) -> std::io::Result<()> {
         capacity_age_bound_us: AGE_BOUND_PERIODS * runs.first().map_or(0, |r| r.period_us),
         capacity_lower_bound: runs.iter().any(|r| r.capacity_generator_limited),
         capacity_cpu_bound_boards: (!cpu_caps.is_empty()).then(|| median(cpu_caps)),
+        beside: Beside {
+            recording: summary.config.record,
+            dashboard_hz: summary.config.dashboard_hz,
+            both_arms: summary.config.both_arms,
+            engaged: runs.iter().map(|r| r.engaged).collect(),
+        },
         load: Load { average_start: summary.load_start.clone(), average_end: summary.load_end.clone(), cores: summary.cores.len() },
     };
     if let Some(dir) = path.parent() {

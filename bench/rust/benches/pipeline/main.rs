@@ -9,6 +9,12 @@
 //!
 //! Each run: the simulated suit calibrates the pipeline and presses the clutch (about 45 s), then
 //! a latency window with the peer beside it, then the capacity search with a load generator.
+//! The done-when configuration of issue 18 by default: both arms engaged (the console engages
+//! the one the simulated operator's clutch did not), the run recorded (as `hapsuit demo` records
+//! it, to out/bench/pipeline_run<k>.mcap, finished before the capacity search) and the dashboard's
+//! reads of the pipeline's state at 30 Hz (`rig::Extras`). HAPSUIT_BENCH_RECORD=0,
+//! HAPSUIT_BENCH_DASHBOARD_HZ=0 and HAPSUIT_BENCH_BOTH_ARMS=0 turn each off (the pipeline alone,
+//! with the arm the clutch engaged).
 //! Settings (environment): HAPSUIT_BENCH_RUNS (3), HAPSUIT_BENCH_WINDOW_S (15),
 //! HAPSUIT_BENCH_STAGE_S (3), HAPSUIT_BENCH_MAX_BOARDS (16384),
 //! HAPSUIT_BENCH_NICE (−10: the benchmark's own scheduling group and its pipeline, suit and
@@ -34,7 +40,7 @@ use hapsuit_proto::SuitKey;
 
 use affinity::{allowed_cores, Placement};
 use report::{Run, Summary};
-use rig::{Rig, KEY};
+use rig::{Extras, Rig, KEY};
 
 fn env_f64(name: &str, default: f64) -> f64 {
     match std::env::var(name) {
@@ -56,10 +62,28 @@ fn suit_boards() -> Vec<(u8, String)> {
         .collect()
 }
 
-fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Placement, load: &Placement) -> Result<Run, String> {
+/// What runs beside the pipeline (`rig::Extras`) and whether both arms are engaged.
+#[derive(Clone, Debug)]
+pub struct Config {
+    pub record: bool,
+    pub dashboard_hz: Option<f64>,
+    pub both_arms: bool,
+}
+
+fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Placement, load: &Placement, config: &Config) -> Result<Run, String> {
     eprintln!("run {k}: simulated suit → live pipeline; waiting for the calibration and the clutch …");
-    let rig = Rig::start(1, pipe.clone(), load.clone())?;
-    let (engaged_after_s, engaged) = rig.wait_engaged(Duration::from_secs(90))?;
+    let recording = config.record.then(|| std::path::PathBuf::from(format!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../out/bench/pipeline_run{}.mcap"), k)));
+    if let Some(dir) = recording.as_ref().and_then(|p| p.parent()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    let rig = Rig::start(1, pipe.clone(), load.clone(), &Extras { recording, dashboard_hz: config.dashboard_hz })?;
+    let (engaged_after_s, mut engaged) = rig.wait_engaged(Duration::from_secs(90))?;
+    if config.both_arms && !engaged.iter().all(|&e| e) {
+        eprintln!("run {k}: engaging the other arm from the console");
+        rig.engage_both();
+        std::thread::sleep(Duration::from_millis(500));
+        engaged = rig.engaged();
+    }
     std::thread::sleep(Duration::from_secs(1));
     eprintln!("run {k}: engaged (left, right) {engaged:?} after {engaged_after_s:.1} s; measuring latency for {window_s} s, the do-nothing receiver beside it");
     // The peer runs at the same time, on the same cores: the same conditions for both.
@@ -74,6 +98,7 @@ fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Plac
     let (cpu0, wall0) = (rig.pipeline_cpu_s(), std::time::Instant::now());
     rig.wait_until(|| std::time::Instant::now() >= end)?;
     let cpu_load = rig.pipeline_cpu_s().zip(cpu0).map(|(c1, c0)| (c1 - c0) / wall0.elapsed().as_secs_f64());
+    let engaged_at_end = rig.engaged();
     let after = rig.board_counts();
     let (stages, held_ticks) = {
         let p = rig.pipeline.lock().unwrap();
@@ -88,6 +113,10 @@ fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Plac
             (id, name, a1 - a0, l1 - l0)
         })
         .collect();
+    let recorded = rig.finish_recording()?;
+    if let Some((path, size)) = &recorded {
+        eprintln!("run {k}: recorded {} ({:.1} MB)", path.display(), *size as f64 / 1e6);
+    }
     eprintln!("run {k}: capacity search (stages of {stage_s} s)");
     let (cap_stages, capacity, limited) = capacity::search(&rig, 16, max_boards, stage_s, 4, load, |s| {
         eprintln!(
@@ -97,8 +126,10 @@ fn one_run(k: usize, window_s: f64, stage_s: f64, max_boards: usize, pipe: &Plac
             if s.generator_limited { " (generator below its rate)" } else { "" }
         )
     })?;
-    rig.stop()?;
-    Ok(Run { period_us, engaged_after_s, engaged, held_ticks, cpu_load, stages, boards, floor, cap_stages, capacity, capacity_generator_limited: limited })
+    let dashboard = rig.stop()?;
+    // Both ends of the window: an arm that let go meanwhile (a hold) shows as not engaged.
+    let engaged = [engaged[0] && engaged_at_end[0], engaged[1] && engaged_at_end[1]];
+    Ok(Run { period_us, engaged_after_s, engaged, held_ticks, recorded: recorded.map(|r| r.1), dashboard, cpu_load, stages, boards, floor, cap_stages, capacity, capacity_generator_limited: limited })
 }
 
 /// The peer, placed as the pipeline, for `seconds` after a second's settling: the load generator
@@ -143,10 +174,16 @@ fn main() {
     let (pipe, load) = (Placement { nice, ..pipe }, Placement { nice, ..load });
     // The main thread (the monitor) stays off the pipeline's core, at the default priority.
     Placement { cores: load.cores.clone(), nice: 0 }.apply();
+    let dashboard_hz = env_f64("HAPSUIT_BENCH_DASHBOARD_HZ", 30.0);
+    let config = Config {
+        record: env_f64("HAPSUIT_BENCH_RECORD", 1.0) != 0.0,
+        dashboard_hz: (dashboard_hz > 0.0).then_some(dashboard_hz),
+        both_arms: env_f64("HAPSUIT_BENCH_BOTH_ARMS", 1.0) != 0.0,
+    };
     let load_start = load_average();
     let mut done = Vec::new();
     for k in 1..=runs.max(1) {
-        match one_run(k, window_s, stage_s, max_boards, &pipe, &load) {
+        match one_run(k, window_s, stage_s, max_boards, &pipe, &load, &config) {
             Ok(r) => done.push(r),
             Err(e) => {
                 eprintln!("run {k} failed: {e}");
@@ -154,7 +191,7 @@ fn main() {
             }
         }
     }
-    let summary = Summary { runs: done, cores, pipe, load, own_group, load_start, load_end: load_average(), window_s, stage_s };
+    let summary = Summary { runs: done, config, cores, pipe, load, own_group, load_start, load_end: load_average(), window_s, stage_s };
     summary.print();
     let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../out/bench/pipeline.json"));
     match json::write(&summary, path) {

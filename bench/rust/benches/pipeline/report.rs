@@ -17,6 +17,10 @@ pub struct Run {
     /// Ticks of the latency window in which the robot held (stale data after a stall, or
     /// awaiting the clutch after one): no body, mapping, CLIK or command in them.
     pub held_ticks: u64,
+    /// The recording's size [bytes], when the run was recorded.
+    pub recorded: Option<u64>,
+    /// The dashboard reader's (reads, longest hold of the pipeline's lock [µs]), when it ran.
+    pub dashboard: Option<(u64, u64)>,
     /// The pipeline thread's CPU time over real time in the latency window.
     pub cpu_load: Option<f64>,
     pub stages: Vec<StageSummary>,
@@ -31,6 +35,7 @@ pub struct Run {
 
 pub struct Summary {
     pub runs: Vec<Run>,
+    pub config: super::Config,
     pub cores: Vec<usize>,
     pub pipe: Placement,
     pub load: Placement,
@@ -96,6 +101,12 @@ impl Summary {
             median(runs.iter().map(|r| r.engaged_after_s).collect()),
             self.window_s,
             runs.iter().map(|r| r.engaged).collect::<Vec<_>>()
+        );
+        println!(
+            "beside the pipeline: recording {}; dashboard reads {}; both arms engaged: {}",
+            if self.config.record { format!("on (MB per run: {:?})", runs.iter().map(|r| r.recorded.map(|b| (b as f64 / 1e5).round() / 10.0)).collect::<Vec<_>>()) } else { "off".into() },
+            self.config.dashboard_hz.map_or("off".into(), |hz| format!("at {hz} Hz (reads, longest lock hold µs per run: {:?})", runs.iter().map(|r| r.dashboard).collect::<Vec<_>>())),
+            if self.config.both_arms { "asked" } else { "not asked (the clutch's arm)" }
         );
         println!();
         println!("  {:<58} {:>8} {:>8} {:>8} {:>10}", "latency [µs]", "p50", "p99", "max", "count/run");

@@ -2,8 +2,9 @@
 //! its UDP endpoint, real time, the thread pinned to the pipeline's core) commanding the simulated
 //! Baxter, fed by the simulated suit (`hapsuit_simsuit::run`: 7 IMU boards and 2 haptic boards
 //! at 100 Hz, real packets with MACs, from one socket per board, on the load cores) going through
-//! the calibration protocol and then the pick-and-place task. As `hapsuit demo`, minus the
-//! recording and the dashboard.
+//! the calibration protocol and then the pick-and-place task. As `hapsuit demo` (with
+//! [`Extras`]: its recording, to an MCAP file as `LivePipeline.record` makes it, and a reader of
+//! the pipeline's state at the dashboard's rate, see [`dashboard_reader`]), or the pipeline alone.
 
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -18,6 +19,7 @@ use hapsuit_runtime::clock::Clock;
 use hapsuit_runtime::pipeline::run::run_loop;
 use hapsuit_simsuit::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Event, HoldReason, Pipeline, PipelineParams};
+use hapsuit_runtime::recording::{Recorder, RecorderOptions};
 use hapsuit_runtime::udp::UdpEndpoint;
 use hapsuit_sim::imu::mpu9250::ErrorModel;
 use hapsuit_sim::objects::SimObject;
@@ -36,6 +38,51 @@ pub const KEY: [u8; 32] = *b"hapsuit pipeline benchmark key!!";
 /// Per board: (accepted, lost) so far.
 pub type BoardCounts = BTreeMap<u8, (u64, u64)>;
 
+/// What runs beside the pipeline, as in `hapsuit demo`.
+#[derive(Clone, Debug)]
+pub struct Extras {
+    /// The run recorded to this file (`NAME.mcap`), as `LivePipeline.record` does.
+    pub recording: Option<std::path::PathBuf>,
+    /// The dashboard's reads of the pipeline's state at this rate [Hz] (`dashboard_reader`).
+    pub dashboard_hz: Option<f64>,
+}
+
+/// The dashboard's hold on the pipeline, in Rust: at `rate_hz` (the dashboard's 30 Hz,
+/// python/hapsuit/dashboard/server.py), the pipeline's lock taken and what
+/// `LivePipeline.snapshot()` reads under it read (every board's counters and clock map, every
+/// sensor's newest estimate, the calibration's view of the sensors). The Python snapshot also
+/// builds its dicts under the lock, which this does not: it is the lower bound of that hold.
+/// Returns the reads made and the longest hold [µs].
+fn dashboard_reader(pipeline: Arc<Mutex<Pipeline>>, clock: Clock, rate_hz: f64, stop: Arc<AtomicBool>) -> (u64, u64) {
+    let period = Duration::from_secs_f64(1.0 / rate_hz);
+    let (mut reads, mut longest_us) = (0u64, 0u64);
+    let mut next = Instant::now();
+    while !stop.load(Ordering::Relaxed) {
+        {
+            let now = clock.now_us();
+            let mut p = pipeline.lock().unwrap();
+            // The hold only: waiting for the lock (while the pipeline ticks) does not delay it.
+            let t0 = Instant::now();
+            let ids: Vec<u8> = p.receiver.boards().keys().copied().collect();
+            for id in ids {
+                let b = p.receiver.board_mut(id).expect("listed");
+                std::hint::black_box((b.stats.snapshot(now), b.link.state(), b.clock.map().map(|m| m.host_to_board_us(now))));
+            }
+            std::hint::black_box(p.calibration.q_torso_sensor(&p.sensors));
+            std::hint::black_box(p.calibration.magcal());
+            for s in &p.sensors {
+                std::hint::black_box((s.samples, s.newest.map(|n| n.q_earth_sensor)));
+            }
+            drop(p);
+            longest_us = longest_us.max(t0.elapsed().as_micros() as u64);
+            reads += 1;
+        }
+        next += period;
+        std::thread::sleep(next.saturating_duration_since(Instant::now()));
+    }
+    (reads, longest_us)
+}
+
 pub struct Rig {
     pub pipeline: Arc<Mutex<Pipeline>>,
     pub clock: Clock,
@@ -46,6 +93,7 @@ pub struct Rig {
     stop: Arc<AtomicBool>,
     pipeline_thread: JoinHandle<Result<(), String>>,
     suit_thread: JoinHandle<Result<hapsuit_simsuit::SuitReport, String>>,
+    dashboard_thread: Option<JoinHandle<(u64, u64)>>,
 }
 
 fn arm(side: Side, s: &hapsuit_core::session::meta::Subject) -> ArmModel {
@@ -62,7 +110,7 @@ fn thread_cpu_clock() -> Option<libc::clockid_t> {
 }
 
 impl Rig {
-    pub fn start(seed: u64, pipeline_at: Placement, suit_at: Placement) -> Result<Rig, String> {
+    pub fn start(seed: u64, pipeline_at: Placement, suit_at: Placement, extras: &Extras) -> Result<Rig, String> {
         let clock = Clock::real();
         let subject = body_for_seed(seed).0.subject;
         let scene = Scene::from_toml(SCENE).map_err(|e| e.to_string())?;
@@ -75,7 +123,11 @@ impl Rig {
         }
         let backend = SimBackend::new(sim);
         let key = SuitKey::from_bytes(KEY);
-        let pipeline = Pipeline::new(params, key.clone(), seed as u32 ^ 0x5eed, URDF, Box::new(backend)).map_err(|e| e.to_string())?;
+        let mut pipeline = Pipeline::new(params, key.clone(), seed as u32 ^ 0x5eed, URDF, Box::new(backend)).map_err(|e| e.to_string())?;
+        if let Some(path) = &extras.recording {
+            let rec = Recorder::create(path, RecorderOptions::default()).map_err(|e| e.to_string())?;
+            pipeline.record_to(rec, clock.now_us(), URDF).map_err(|e| e.to_string())?;
+        }
         let pipeline = Arc::new(Mutex::new(pipeline));
         let mut udp = UdpEndpoint::bind("127.0.0.1:0".parse().unwrap(), clock.clone()).map_err(|e| e.to_string())?;
         let addr = udp.local_addr().map_err(|e| e.to_string())?;
@@ -102,6 +154,9 @@ impl Rig {
             truth: None,
             sight: None,
         };
+        // The dashboard's reader runs where the suit does (off the pipeline's core), as the
+        // Python process's threads would.
+        let suit_at_copy = suit_at.clone();
         let suit_thread = {
             let (c, s) = (clock.clone(), stop.clone());
             std::thread::spawn(move || {
@@ -109,7 +164,14 @@ impl Rig {
                 hapsuit_simsuit::run(&config, &c, &s)
             })
         };
-        Ok(Rig { pipeline, clock, addr, period_us, cpu_clock, stop, pipeline_thread, suit_thread })
+        let dashboard_thread = extras.dashboard_hz.map(|hz| {
+            let (p, c, s, at) = (pipeline.clone(), clock.clone(), stop.clone(), suit_at_copy);
+            std::thread::spawn(move || {
+                at.apply();
+                dashboard_reader(p, c, hz, s)
+            })
+        });
+        Ok(Rig { pipeline, clock, addr, period_us, cpu_clock, stop, pipeline_thread, suit_thread, dashboard_thread })
     }
 
     fn check_running(&self) -> Result<(), String> {
@@ -204,10 +266,39 @@ impl Rig {
         Ok(())
     }
 
-    pub fn stop(self) -> Result<(), String> {
+    /// Ends the recording, if one is made: its file and size [bytes].
+    pub fn finish_recording(&self) -> Result<Option<(std::path::PathBuf, u64)>, String> {
+        let path = self.pipeline.lock().unwrap().finish_recording().map_err(|e| e.to_string())?;
+        Ok(path.map(|p| {
+            let size = std::fs::metadata(&p).map_or(0, |m| m.len());
+            (p, size)
+        }))
+    }
+
+    /// Engages the arms not engaged yet from the console (as the dashboard's buttons do).
+    pub fn engage_both(&self) {
+        let mut p = self.pipeline.lock().unwrap();
+        for side in Side::BOTH {
+            if !p.engagement.engaged(side) {
+                p.command(Event::Engage(side));
+            }
+        }
+    }
+
+    /// Whether each arm (left, right) is engaged.
+    pub fn engaged(&self) -> [bool; 2] {
+        let p = self.pipeline.lock().unwrap();
+        [p.teleop.engaged(0), p.teleop.engaged(1)]
+    }
+
+    /// Stops everything (a recording still open is finished); the dashboard reader's (reads,
+    /// longest hold [µs]) if it ran.
+    pub fn stop(self) -> Result<Option<(u64, u64)>, String> {
         self.stop.store(true, Ordering::Relaxed);
         self.pipeline_thread.join().map_err(|_| "the pipeline thread panicked".to_string())??;
         self.suit_thread.join().map_err(|_| "the simulated suit panicked".to_string())??;
-        Ok(())
+        let dashboard = self.dashboard_thread.map(|t| t.join().map_err(|_| "the dashboard reader panicked".to_string())).transpose()?;
+        self.pipeline.lock().unwrap().finish_recording().map_err(|e| e.to_string())?;
+        Ok(dashboard)
     }
 }
