@@ -145,7 +145,9 @@ bench-hapsuit-filter:
 
 # --- live pipeline: latency and capacity on real UDP, beside a do-nothing receiver (issue 5) ---
 # About 2 min per run (the simulated suit's calibration is 40 s of real time); HAPSUIT_BENCH_RUNS,
-# HAPSUIT_BENCH_WINDOW_S, HAPSUIT_BENCH_STAGE_S, HAPSUIT_BENCH_FLOOR_S change it.
+# HAPSUIT_BENCH_WINDOW_S, HAPSUIT_BENCH_STAGE_S, HAPSUIT_BENCH_FLOOR_S change it. By default both arms engaged,
+# the run recorded and the dashboard's reads at 30 Hz (issue 18); HAPSUIT_BENCH_RECORD=0, HAPSUIT_BENCH_DASHBOARD_HZ=0,
+# HAPSUIT_BENCH_BOTH_ARMS=0 turn each off.
 .PHONY: bench-pipeline
 bench-pipeline:
 	cargo bench -p hapsuit-bench --bench pipeline

@@ -10,6 +10,14 @@ showing it, and prints p50/p99 and the ratio. Both are bounded below by the sim'
 hapsuit's fixed-rate JointCommand loop adds 0 or 1 tick, depending on its phase against the sim's
 (hence several sessions).
 
+The publisher's period, measured apart (issue 18: the pipeline hands the robot back end a new
+target; the ROS side's JointCommand loop sends the newest target at its own 100 Hz): a plain rospy
+subscriber on /robot/limb/left/joint_command stamps each JointCommand as it receives it
+(``time.monotonic``, the same clock as the bench's), and for each step the delay is from
+``command_joints`` to the first JointCommand carrying the new target: the wait for the loop's next
+tick (uniform over its 10 ms period if the loop keeps its rate) plus the channel to the ROS child
+and the loopback TCP hop to the subscriber (so an upper bound of command → publish).
+
 Recovery (no peer: plain rospy does not recover at all): the time from the start of the back end,
 from a killed ROS side, and from a restarted master (with the robot's node) until the robot is
 ready again.
@@ -23,6 +31,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -64,13 +73,32 @@ print(" ".join("%.6f" % x for x in out))
 """
 
 
-def hapsuit_latencies(world: Ros, steps: int) -> list[float]:
+WATCH = r"""
+import sys, time, rospy
+from baxter_core_msgs.msg import JointCommand
+rospy.init_node("watch", disable_signals=True)
+def cb(m):
+    w2 = dict(zip(m.names, m.command)).get("left_w2")
+    if w2 is not None:
+        print("%.6f %.12f" % (time.monotonic(), w2), flush=True)
+rospy.Subscriber("/robot/limb/left/joint_command", JointCommand, cb, tcp_nodelay=True)
+print("ready", flush=True)
+while sys.stdin.readline():
+    pass
+"""
+
+
+def hapsuit_latencies(world: Ros, steps: int, commanded: list | None = None) -> list[float]:
+    """Command -> first measured state showing it, per step; `commanded` gets (time.monotonic()
+    at the command, the target of left_w2) per step."""
     out = []
     with backend_for(world, speed_ratio=1.0) as robot:
         q = NEUTRAL.copy()
         for i in range(steps):
             q[6] = 0.001 * (i % 20 + 1) * (1 if i % 2 else -1)
             t0 = time.perf_counter()
+            if commanded is not None:
+                commanded.append((time.monotonic(), q[6]))
             robot.command_joints("left", q)
             while abs(robot.read_state().arms["left"].q_rad[6] - q[6]) > 1e-9:
                 time.sleep(0.0002)
@@ -79,6 +107,21 @@ def hapsuit_latencies(world: Ros, steps: int) -> list[float]:
             out.append(time.perf_counter() - t0)
             robot.command_joints("left", q)
     return out
+
+
+def publish_delays(commanded: list, published: list) -> tuple[np.ndarray, int]:
+    """Per command (t, target), the delay to the first JointCommand at or after t carrying that
+    target; and the number of commands never seen published."""
+    delays, missed, j = [], 0, 0
+    for t0, want in commanded:
+        while j < len(published) and published[j][0] < t0:
+            j += 1
+        k = next((k for k in range(j, len(published)) if abs(published[k][1] - want) < 1e-9), None)
+        if k is None:
+            missed += 1
+        else:
+            delays.append(published[k][0] - t0)
+    return np.array(delays), missed
 
 
 def recovery_times(world: Ros) -> dict[str, float]:
@@ -111,7 +154,21 @@ def main() -> int:
     world.start_master()
     world.start_sim()
     try:
-        ours = np.array([x for _ in range(SESSIONS) for x in hapsuit_latencies(world, STEPS // SESSIONS)])
+        watch = subprocess.Popen(["/usr/bin/python3", "-c", WATCH], env=world.env, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                 text=True)
+        assert watch.stdout.readline().strip() == "ready", "the JointCommand watcher did not start"
+        lines: list[str] = []  # read as they come, so the watcher never waits on a full pipe
+        reader = threading.Thread(target=lambda: lines.extend(watch.stdout), daemon=True)
+        reader.start()
+        time.sleep(1.0)  # its subscription connected
+        commanded: list = []
+        ours = np.array([x for _ in range(SESSIONS) for x in hapsuit_latencies(world, STEPS // SESSIONS, commanded)])
+        time.sleep(0.2)  # the last JointCommands delivered
+        watch.stdin.close()
+        watch.terminate()
+        reader.join(timeout=5.0)
+        published = [(float(t), float(v)) for t, v in (line.split() for line in lines)]
+        delays, missed = publish_delays(commanded, published)
         peer_out = subprocess.run(["/usr/bin/python3", "-c", PEER, str(STEPS), json.dumps(NEUTRAL.tolist())], env=world.env,
                                   capture_output=True, text=True, timeout=120, check=True).stdout
         peer = np.array([float(x) for x in peer_out.split()])
@@ -123,6 +180,11 @@ def main() -> int:
         p50, p99 = np.percentile(lat, [50, 99]) * 1e3
         print(f"  {name:24s} p50 {p50:6.2f} ms   p99 {p99:6.2f} ms")
     print(f"  ratio hapsuit/peer: p50 {np.median(ours) / np.median(peer):.2f}")
+    if len(delays):
+        p50, p99 = np.percentile(delays, [50, 99]) * 1e3
+        print(f"command_joints -> its JointCommand received by a subscriber (the 100 Hz publisher's wait included), "
+              f"{len(delays)} steps: p50 {p50:.2f} ms, p99 {p99:.2f} ms, max {delays.max() * 1e3:.2f} ms, "
+              f"min {delays.min() * 1e3:.2f} ms" + (f"; {missed} never seen" if missed else ""))
     print("recovery")
     for name, seconds in recovery.items():
         print(f"  {name:36s} {seconds:5.2f} s")
