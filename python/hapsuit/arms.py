@@ -78,8 +78,8 @@ def process(session: Path, out: Path, method: str = DEFAULT_METHOD, settings: di
     settings for it. ``calibration``: a saved
     calibration to use as it is, or (``recalibrate_n``) to re-do from this session's N-pose.
     ``max_pose_misfit_deg``: the calibration's refusal limit (default 30°, the core's). ``offline``: the
-    offline steps switched by name, for ablations (``mag_whole_session``, ``smooth``, ``girdle``; all
-    on). ``geometry``: how the arms' segment vectors are found, ``functional`` (the joint centres
+    offline steps switched by name, for ablations (``mag_whole_session``, ``smooth``, and of the
+    functional geometry ``girdle``, ``girdle_fit``, ``stated_lengths``; all on). ``geometry``: how the arms' segment vectors are found, ``functional`` (the joint centres
     learnt from the warm-up's accelerations, and the girdle's rhythm) or ``poses`` (the paper's: the
     stated lengths on the three-pose mountings); :data:`DEFAULT_GEOMETRY` unless given."""
     toml_text, imu = _read_session(Path(session))

@@ -23,6 +23,9 @@ from hapsuit.arms_io import write_text_atomic
 from hapsuit.mujoco_body.session import SessionSpec
 
 METHODS = ("paper", "hapsuit", "vqf", "ideal")
+# The offline steps that belong to the arms' geometry, which every method takes (vqf and ideal
+# have no orientation steps of hapsuit's).
+GEOMETRY_STEPS = ("girdle", "girdle_fit", "stated_lengths")
 # Issue 13's goal for a calm session: wrist RMS ≤ 1 cm.
 GOAL_WRIST_RMS_M = 0.01
 LABELS = {"paper": "hapsuit process --method paper", "hapsuit": "hapsuit process --method hapsuit",
@@ -68,10 +71,10 @@ def score_one(args) -> Score:
                          offline=offline)
         elif method == "vqf":
             arms_reference.process(session, out, max_pose_misfit_deg=max_pose_misfit_deg, geometry=geometry,
-                                   offline={k: v for k, v in (offline or {}).items() if k in ("girdle", "girdle_fit")})
+                                   offline={k: v for k, v in (offline or {}).items() if k in GEOMETRY_STEPS})
         else:
             ideal_process(session, out, max_pose_misfit_deg, geometry,
-                          {k: v for k, v in (offline or {}).items() if k in ("girdle", "girdle_fit")})
+                          {k: v for k, v in (offline or {}).items() if k in GEOMETRY_STEPS})
         results = arms.evaluate(session, out)
     except Exception as e:  # noqa: BLE001 - any method's failure is a row of the table, not a crash
         s.error = (str(e).splitlines() or [type(e).__name__])[0]
@@ -90,7 +93,7 @@ def run(sessions: list[tuple[Path, SessionSpec]], methods, work: Path, jobs: int
         offline: dict[str, bool] | None = None) -> list[Score]:
     """Every session by every method; ``geometry`` and ``offline`` (the steps switched off by
     name) as for :func:`hapsuit.arms.process`, for every method (``vqf`` and ``ideal`` take only
-    ``girdle`` of the steps)."""
+    :data:`GEOMETRY_STEPS`)."""
     todo = [(folder, spec, m, work, max_pose_misfit_deg, geometry, offline) for folder, spec in sessions for m in methods]
     if jobs <= 1:
         return [score_one(t) for t in todo]

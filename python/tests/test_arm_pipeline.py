@@ -117,8 +117,9 @@ def test_malformed_input_names_file_line_and_field_and_writes_nothing(session, t
 
 
 def test_the_functional_geometry_runs_from_the_cli_and_needs_a_warmup(session, tmp_path):
-    """``--geometry functional`` learns both arms' segment vectors (their lengths near the
-    subject's) and the girdle's gains, saved in calibration.json; a session without a warm-up
+    """``--geometry functional`` learns both arms' segment vectors (scaled to the subject's
+    stated lengths; without that step their own lengths near the stated ones, in the same
+    directions) and the girdle's gains, saved in calibration.json; a session without a warm-up
     phase is refused with the phase named, and the geometry's name is checked."""
     out = tmp_path / "f"
     assert main(["process", str(session), "--out", str(out), "--geometry", "functional"]) == 0
@@ -126,11 +127,17 @@ def test_the_functional_geometry_runs_from_the_cli_and_needs_a_warmup(session, t
     assert report["geometry"] == "functional"
     import tomllib
 
+    import numpy as np
+
     subject = tomllib.loads((session / "session.toml").read_text())["subject"]
+    fitted = arms.process(session, tmp_path / "unscaled", geometry="functional", offline={"stated_lengths": False})
     for side in ("left", "right"):
-        v = report["arm_vectors"][side]
-        assert abs(sum(x * x for x in v["upperarm_sensor_m"]) ** 0.5 - subject["upperarm_length_m"]) < 0.05, v
-        assert abs(sum(x * x for x in v["forearm_sensor_m"]) ** 0.5 - subject["forearm_length_m"]) < 0.05, v
+        v, own = report["arm_vectors"][side], fitted["arm_vectors"][side]
+        for key, length in (("upperarm_sensor_m", subject["upperarm_length_m"]), ("forearm_sensor_m", subject["forearm_length_m"])):
+            scaled, unscaled = np.array(v[key]), np.array(own[key])
+            assert abs(np.linalg.norm(scaled) - length) < 1e-9, (side, key, scaled)
+            assert 1e-5 < abs(np.linalg.norm(unscaled) - length) < 0.05, (side, key, unscaled)
+            assert np.linalg.norm(np.cross(scaled, unscaled)) < 1e-9 * length * length and scaled @ unscaled > 0
         assert len(v["girdle_gains"]) == 3
     assert len(arms.evaluate(session, out)) == 2
     bare = tmp_path / "bare"

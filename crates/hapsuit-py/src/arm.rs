@@ -92,8 +92,9 @@ fn set_offline_steps(p: &mut ProcessParams, offline: Option<&Bound<'_, PyDict>>)
             "smooth" => p.smooth = on,
             "girdle" if !on => p.functional.girdle = GirdleModel::Fixed,
             "girdle_fit" if !on => p.functional.girdle = GirdleModel::Rhythm(GirdleRhythm::literature()),
+            "stated_lengths" => p.functional.stated_lengths = on,
             "girdle" | "girdle_fit" => {}
-            _ => return Err(PyValueError::new_err(format!("unknown offline step '{name}'; known: mag_whole_session, smooth, girdle, girdle_fit"))),
+            _ => return Err(PyValueError::new_err(format!("unknown offline step '{name}'; known: mag_whole_session, smooth, girdle, girdle_fit, stated_lengths"))),
         }
     }
     Ok(())
@@ -131,9 +132,9 @@ pub(crate) fn arm_vectors_dict<'py>(py: Python<'py>, vectors: &[ArmVectors]) -> 
 /// (a dict as returned) is used as it is, or re-done from the N-pose when `recalibrate_n` is set;
 /// without it the session's poses calibrate. Returns `arms_csv`, `calibration`, per-sensor
 /// `sensors` diagnostics and `tracks` (per sensor: t_us, q_earth_sensor (N, 4)). `offline`
-/// switches the offline steps by name (`mag_whole_session`, `smooth`, `girdle`; all on by
-/// default). `geometry`: how the arms' segment vectors are found, `functional` (from the warm-up)
-/// or `poses` (the paper's). Errors name the file, line and field.
+/// switches the offline steps by name (`mag_whole_session`, `smooth`, `girdle`, `girdle_fit`,
+/// `stated_lengths`; all on by default). `geometry`: how the arms' segment vectors are found,
+/// `functional` (from the warm-up) or `poses` (the paper's). Errors name the file, line and field.
 #[pyfunction]
 #[pyo3(signature = (session_toml, imu_csv, method=None, params=None, rate_hz=100.0, calibration=None, recalibrate_n=false, max_pose_misfit_deg=None, offline=None, geometry=None))]
 #[allow(clippy::too_many_arguments)]

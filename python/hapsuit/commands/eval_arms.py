@@ -42,7 +42,7 @@ def register(subparsers) -> None:
     sweep.add_argument("--geometry", choices=arms.GEOMETRIES, metavar="NAME",
                        help="how every method finds the arms' segment vectors: functional or poses "
                             f"(default: hapsuit process's, {arms.DEFAULT_GEOMETRY})")
-    sweep.add_argument("--off", action="append", default=[], choices=("mag_whole_session", "smooth", "girdle", "girdle_fit"),
+    sweep.add_argument("--off", action="append", default=[], choices=("mag_whole_session", "smooth", "girdle", "girdle_fit", "stated_lengths"),
                        help="switch an offline step off for every method (repeatable), for ablations")
     sweep.add_argument("--scenario", action="append", choices=arms.SCENARIOS,
                        help="only this scenario (repeatable; default: all five variants)")

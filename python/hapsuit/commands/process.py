@@ -22,7 +22,8 @@ def register(subparsers) -> None:
                    default=[], help="an orientation method parameter (repeatable), e.g. --set beta_rad_s=0.02")
     p.add_argument("--geometry", choices=arms.GEOMETRIES, default=arms.DEFAULT_GEOMETRY,
                    help=f"how the arms' segment vectors are found (default {arms.DEFAULT_GEOMETRY}): functional = "
-                        "the joint centres learnt from the warm-up's accelerations and the shoulder girdle's rhythm; "
+                        "the joint centres learnt from the warm-up's accelerations (each segment's vector scaled to "
+                        "the stated length) and the shoulder girdle's rhythm; "
                         "poses = the paper's, the stated lengths on the three-pose mountings")
     p.add_argument("--rate-hz", type=float, default=100.0, help="output rate [Hz]")
     p.add_argument("--calibration", type=Path, metavar="FILE",

@@ -76,6 +76,9 @@ pub struct FunctionalParams {
     /// A sample interval longer than this many grid periods is a gap: no equation across it.
     pub max_gap_periods: f64,
     pub girdle: GirdleModel,
+    /// Scale each fitted segment vector to the session's stated length (`[subject]` in
+    /// session.toml), its direction kept (`stated_lengths`).
+    pub stated_lengths: bool,
 }
 
 impl Default for FunctionalParams {
@@ -85,6 +88,7 @@ impl Default for FunctionalParams {
             rate_hz: 100.0,
             max_gap_periods: 2.5,
             girdle: GirdleModel::Fitted(GirdleRhythm::literature()),
+            stated_lengths: true,
         }
     }
 }
@@ -182,6 +186,17 @@ fn resample(track: &SensorTrack, imu: &ImuSeries, meta: &SessionMeta, grid: &[i6
     r
 }
 
+/// `v` scaled to `length_m`, its direction kept (`v` itself if it has none). The fit's lengths
+/// scatter by 0.6–0.8 cm (sd) about the true ones on the MuJoCo tuning subjects with the boards'
+/// true orientations (the gyroscopes' scale errors enter Γ squared), and the length error made
+/// 93–95 % of the along-segment part of each vector's error (`bench/arms_geometry_floor.py`,
+/// docs/offline-processing.md); the direction, which holds the carrying angle and the pronation
+/// axis' offset, is what the fit alone can give.
+fn with_length(v: &Vector3<f64>, length_m: f64) -> Vector3<f64> {
+    let norm = v.norm();
+    if norm > 1e-9 && length_m > 0.0 { v * (length_m / norm) } else { *v }
+}
+
 /// The girdle's displacements βᵢ(t) of the shoulder centre in the torso sensor's frame, for the
 /// humerus along `upperarm_sensor_m` (torso sensor 0, upper-arm sensor 1 of `sampled`).
 fn girdle_basis(rhythm: &GirdleRhythm, side: Side, sampled: &[Resampled], upperarm_sensor_m: &Vector3<f64>, x_torso: &UnitQuaternion<f64>) -> Vec<[Vector3<f64>; MOVING_TERMS]> {
@@ -238,10 +253,32 @@ pub fn fit_arm_vectors(
                 Some(r.with_gains([fit.moving[0], fit.moving[1], fit.moving[2]]))
             }
         };
-        out.push(ArmVectors { side, upperarm_sensor_m: upperarm(&fit), forearm_sensor_m: fit.proximal_m[2] - fit.distal_m[1], girdle, fit });
+        let (mut upperarm_sensor_m, mut forearm_sensor_m) = (upperarm(&fit), fit.proximal_m[2] - fit.distal_m[1]);
+        if params.stated_lengths {
+            let arm = meta.subject.arm(side);
+            upperarm_sensor_m = with_length(&upperarm_sensor_m, arm.upperarm_length_m);
+            forearm_sensor_m = with_length(&forearm_sensor_m, arm.forearm_length_m);
+        }
+        out.push(ArmVectors { side, upperarm_sensor_m, forearm_sensor_m, girdle, fit });
     }
     if out.is_empty() {
         return Err(FunctionalError::NoArm);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stated_length_scales_the_vector_and_keeps_its_direction() {
+        let v = Vector3::new(0.05, -0.24, 0.01);
+        let w = with_length(&v, 0.253);
+        assert!((w.norm() - 0.253).abs() < 1e-12);
+        assert!(w.normalize().cross(&v.normalize()).norm() < 1e-12 && w.dot(&v) > 0.0);
+        // Nothing to scale: no direction, or no length stated.
+        assert_eq!(with_length(&Vector3::zeros(), 0.3), Vector3::zeros());
+        assert_eq!(with_length(&v, 0.0), v);
+    }
 }
