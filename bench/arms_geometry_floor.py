@@ -13,7 +13,9 @@ Per session and arm, over the task phase, with the wrist error e(t) = ŵ(t) − 
 - ``offset``: a constant (3).
 Printed per group: the wrist RMS left when that group alone is fitted away, and when all are (what
 no constant geometry can remove: the straps' slip and wobble, the girdle's shape beyond the
-rhythm, ...). Also the RMS in bins of humeral elevation (the true θ1..θ3), and the fitted gains.
+rhythm, ...). Also the RMS in bins of humeral elevation (the true θ1..θ3), the fitted constants,
+and ``stated_lengths_W_cm``: the wrist RMS had the solver's vectors been scaled a share W of the way
+to the session's stated lengths (run with ``--off stated_lengths`` to see the fit's own).
 Only tuning subjects (0-19) are accepted.
 """
 
@@ -31,18 +33,12 @@ from hapsuit import _core
 from hapsuit.arms import task_window
 from hapsuit.mujoco_body.population import TUNING_SUBJECTS
 
+from arms_decompose import at, truth_tracks  # bench/, beside this script
+
 GROUPS = ("torso", "upperarm", "forearm", "girdle", "offset")
 ELEVATION_BINS_DEG = (0, 30, 60, 90, 120, 180)
 ARM_SENSORS = {"left": ("lua", "lfa"), "right": ("rua", "rfa")}
 CLAVICLE_LEFT_M = np.array([-0.25, 0.96, 0.1]) / np.linalg.norm([-0.25, 0.96, 0.1]) * 0.16  # girdle.rs literature()
-
-
-def read_tracks(session: Path) -> dict:
-    rows: dict[str, list] = {}
-    for line in Path(session, "truth_sensors.csv").read_text().splitlines()[1:]:
-        p = line.split(",")
-        rows.setdefault(p[1], []).append([float(x) for x in (p[0], *p[2:])])
-    return {n: (np.array(r)[:, 0].astype(np.int64), np.ascontiguousarray(np.array(r)[:, 1:5])) for n, r in rows.items()}
 
 
 def read_csv(text: str) -> tuple[list[str], list[list[str]]]:
@@ -56,16 +52,6 @@ def rotmat(q: np.ndarray) -> np.ndarray:
         np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
         np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
         np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], -2)
-
-
-def at(track, t_us: np.ndarray) -> np.ndarray:
-    t, q = track
-    i = np.clip(np.searchsorted(t, t_us) - 1, 0, len(t) - 2)
-    f = np.clip((t_us - t[i]) / np.maximum(t[i + 1] - t[i], 1), 0, 1)[:, None]
-    a, b = q[i], q[i + 1].copy()
-    b[(a * b).sum(1) < 0] *= -1
-    r = a * (1 - f) + b * f
-    return r / np.linalg.norm(r, axis=1, keepdims=True)
 
 
 def skew(v: np.ndarray) -> np.ndarray:
@@ -99,7 +85,7 @@ def analyse(session: Path, geometry: str, offline: dict | None) -> list[dict]:
     m = re.search(r"-s(\d+)$", session.name)
     if not m or int(m.group(1)) not in TUNING_SUBJECTS:
         raise SystemExit(f"{session}: not a tuning subject (0-19); the report subjects are run once, by hapsuit eval arms")
-    tracks = read_tracks(session)
+    tracks = truth_tracks(session)
     r = _core.arms_from_orientations(Path(session, "session.toml").read_text(), tracks, 100.0, 180.0,
                                      Path(session, "imu.csv").read_bytes(), geometry, offline)
     x_torso = np.array(dict(r["calibration"]["mountings"])["torso"])
