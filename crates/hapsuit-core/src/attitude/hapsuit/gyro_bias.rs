@@ -1,10 +1,12 @@
 //! Gyroscope bias estimation, at rest and in motion.
 //!
 //! At rest the gyroscope reads its bias: the estimate follows the rest detector's low-passed rate
-//! with time constant `tau_bias_rest_s`; its first rest samples are averaged instead (as the
-//! heading's first readings are), so the still phase at power-on gives the bias at once rather
-//! than a fraction of it (an unknown bias of 0.5 °/s would otherwise lag the heading by
-//! bias · `tau_mag_s`, several degrees).
+//! with time constant `tau_bias_rest_s`. With `gyr_bias_from_power_on` (the live pipeline: a suit
+//! just switched on) its first rest samples are averaged instead (as the heading's first readings
+//! are), so the still phase at power-on gives the bias at once rather than a fraction of it (an
+//! unknown bias of 0.5 °/s would otherwise lag the heading by bias · `tau_mag_s`, several
+//! degrees). Off, the default, for recordings: the slow follow is better on BROAD (mean total
+//! RMSE 1.99° off against 2.02° on, 14 trials).
 //!
 //! In motion a bias error e (sensor frame) makes the integrated orientation turn by e·Δt per step,
 //! which the inclination correction then undoes: a correction δθ (tilt frame) applied on the left
@@ -25,8 +27,9 @@ use super::params::HapsuitParams;
 pub struct GyroBias {
     bias_rad_s: Vector3<f64>,
     rest: Smoothing,
-    /// Rest samples taken so far (the averaging at first).
+    /// Rest samples taken so far (the averaging at first, with `gyr_bias_from_power_on`).
     rest_samples: f64,
+    average_first: bool,
     tau_motion_s: f64,
     max_motion_rad_s: f64,
 }
@@ -37,6 +40,7 @@ impl GyroBias {
             bias_rad_s: Vector3::zeros(),
             rest: Smoothing::new(p.tau_bias_rest_s),
             rest_samples: 0.0,
+            average_first: p.gyr_bias_from_power_on,
             tau_motion_s: p.tau_bias_motion_s,
             max_motion_rad_s: p.bias_max_motion_rad_s,
         }
@@ -50,8 +54,11 @@ impl GyroBias {
     /// At rest: move towards the low-passed gyroscope rate.
     #[inline]
     pub fn update_at_rest(&mut self, gyr_lp_rad_s: &Vector3<f64>, dt_s: f64) {
-        self.rest_samples += 1.0;
-        let a = self.rest.alpha(dt_s).max(1.0 / self.rest_samples);
+        let mut a = self.rest.alpha(dt_s);
+        if self.average_first {
+            self.rest_samples += 1.0;
+            a = a.max(1.0 / self.rest_samples);
+        }
         self.bias_rad_s += (gyr_lp_rad_s - self.bias_rad_s) * a;
     }
 

@@ -61,6 +61,11 @@ pub struct HapsuitParams {
 
     /// Switch: estimate the gyroscope bias while the sensor is at rest.
     pub rest_bias_enabled: bool,
+    /// Switch: average the first rest samples' rate for the bias instead of following it with
+    /// `tau_bias_rest_s`, so that a sensor just switched on, whose bias is unknown, has it from its
+    /// first still phase (`gyro_bias`). Off by default: on recordings of a warmed-up sensor the
+    /// slow follow is better (BROAD, 14 trials, mean total RMSE 1.99° off, 2.02° on).
+    pub gyr_bias_from_power_on: bool,
     /// Switch: estimate the gyroscope bias in motion from the inclination and heading corrections.
     pub motion_bias_enabled: bool,
     /// Time constant [s] of the bias estimate at rest (the noise averaged over it). Default 10 s.
@@ -129,6 +134,7 @@ impl HapsuitParams {
         recovery_agree_rad: 2.0 * DEG,
         recovery_max_s: 5.0,
         rest_bias_enabled: true,
+        gyr_bias_from_power_on: false,
         motion_bias_enabled: true,
         tau_bias_rest_s: 10.0,
         tau_bias_motion_s: 600.0,
@@ -200,6 +206,7 @@ impl ParamSet for HapsuitParams {
         info("recovery_agree_rad", "recovery ends once the magnetometer's heading agrees to within this [rad]", n(D.recovery_agree_rad)),
         info("recovery_max_s", "recovery lasts at most this long after the last unknown rotation [s]", n(D.recovery_max_s)),
         info("rest_bias_enabled", "gyroscope bias estimation at rest", f(D.rest_bias_enabled)),
+        info("gyr_bias_from_power_on", "average the first rest samples for the gyroscope bias (a sensor just switched on)", f(D.gyr_bias_from_power_on)),
         info("motion_bias_enabled", "gyroscope bias estimation in motion, from the corrections", f(D.motion_bias_enabled)),
         info("tau_bias_rest_s", "time constant of the bias estimate at rest [s]", n(D.tau_bias_rest_s)),
         info("tau_bias_motion_s", "time constant of the bias estimate in motion [s]", n(D.tau_bias_motion_s)),
@@ -236,6 +243,7 @@ impl ParamSet for HapsuitParams {
             "recovery_agree_rad" => self.recovery_agree_rad = positive(value)?,
             "recovery_max_s" => self.recovery_max_s = positive(value)?,
             "rest_bias_enabled" => self.rest_bias_enabled = flag(value)?,
+            "gyr_bias_from_power_on" => self.gyr_bias_from_power_on = flag(value)?,
             "motion_bias_enabled" => self.motion_bias_enabled = flag(value)?,
             "tau_bias_rest_s" => self.tau_bias_rest_s = positive(value)?,
             "tau_bias_motion_s" => self.tau_bias_motion_s = positive(value)?,

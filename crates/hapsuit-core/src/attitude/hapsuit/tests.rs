@@ -76,6 +76,23 @@ fn the_gyroscope_bias_is_learned_at_rest() {
     assert!(hapsuit(&f).rest_samples > 0 && hapsuit(&f).last_at_rest);
 }
 
+/// `gyr_bias_from_power_on`: the first still phase gives the bias at once (its rest samples
+/// averaged); without it the estimate follows with `tau_bias_rest_s` = 10 s, a fraction of it
+/// after the same 4 s (2.5 s of them at rest).
+#[test]
+fn the_first_still_phase_gives_the_bias_at_once_from_power_on_only() {
+    let bias = Vector3::new(1.0, -2.0, 0.5) * DEG;
+    let after_4_s = |p: HapsuitParams| {
+        let mut f = HapsuitFilter::new(p);
+        run(&mut f, UnitQuaternion::identity(), 4.0, 100.0, still, bias, no_offset, |_, _, _| {});
+        (f.gyr_bias_rad_s() - bias).norm() / bias.norm()
+    };
+    let on = after_4_s(HapsuitParams { gyr_bias_from_power_on: true, ..HapsuitParams::DEFAULT });
+    let off = after_4_s(HapsuitParams::DEFAULT);
+    assert!(on < 0.05, "from power-on: {:.0} % of the bias left", 100.0 * on);
+    assert!(off > 0.5, "default: {:.0} % of the bias left", 100.0 * off);
+}
+
 #[test]
 fn the_gyroscope_bias_is_learned_in_motion() {
     // No rest at all: only the inclination corrections in motion can reveal the bias.

@@ -116,10 +116,15 @@ impl Pipeline {
     ) -> Result<Self, PipelineError> {
         let key_id = crate::replay::params::key_id(&key);
         // Live, the suit has just been switched on: its magnetometers' offsets are unknown (and
-        // may be large), so hapsuit's filter learns them from power-on unless told otherwise.
+        // may be large) and so are its gyroscopes' biases, so hapsuit's filter learns them from
+        // power-on unless told otherwise.
         let mut filter_params = params.filter_params.clone();
-        if params.method == Method::Hapsuit && !filter_params.iter().any(|(n, _)| n == "hard_iron_from_power_on") {
-            filter_params.set("hard_iron_from_power_on", true);
+        if params.method == Method::Hapsuit {
+            for name in ["hard_iron_from_power_on", "gyr_bias_from_power_on"] {
+                if !filter_params.iter().any(|(n, _)| n == name) {
+                    filter_params.set(name, true);
+                }
+            }
         }
         let est = build(params.method, &filter_params).map_err(PipelineError::Filter)?;
         let teleop = Teleop::baxter(urdf_text, &params.human, params.table_z_m, 1.0 / params.rate_hz)?;
