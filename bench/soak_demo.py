@@ -44,7 +44,7 @@ def demo(seed: int, scale: float, folder: Path) -> tuple[bool, str]:
     placed = sum(1 for o in s["objects"] if o.get("success"))
     why = "; ".join(f"{name}: {reason}" for name, reason in s.get("not_placed", {}).items())
     cal = s["calibration"]
-    return placed == len(s["objects"]), (f"{placed}/{len(s['objects'])} placed, calibration {cal['phase']}, "
+    return placed == len(s["objects"]), (f"{placed}/{len(s['objects'])} placed, calibration {cal['stage']}, "
                                          f"{took:.0f} s; {haptics_line(s['haptics'])}" + (f" — {why}" if why else ""))
 
 

@@ -179,7 +179,7 @@ def run_cell(name: str, spec: dict, *, seed: int = 1, clock_scale: float = 1.5, 
                 return result
             s = pipe.snapshot()
             eyes.look(s)
-            if calibrated_s is None and s["calibration"]["phase"] == "done":
+            if calibrated_s is None and s["calibration"]["stage"] == "done":
                 calibrated_s = (time.monotonic() - t0) * clock_scale
             placed = sum(1 for o in s["objects"] if o.get("success"))
             if hold is None and placed == len(s["objects"]) and not duration_s:
@@ -223,8 +223,8 @@ def _check(result: CellResult, final: dict, report: dict, proxied: dict, hold: d
     result.figures.update({"calibrated_at_s": calibrated_s, "placed": f"{len(placed)}/{len(final['objects'])}",
                            "placement_error_cm": [round(o["placement_error_m"] * 100, 1) for o in final["objects"]],
                            "hold": hold, "proxy": proxied, "hold_ticks": final["hold_ticks"], "ticks": final["ticks"]})
-    if final["calibration"]["phase"] != "done":
-        fail(f"calibration: {final['calibration']['phase']}: {final['calibration']['message']}")
+    if final["calibration"]["stage"] != "done":
+        fail(f"calibration: {final['calibration']['stage']}: {final['calibration']['message']}")
     if len(placed) != len(final["objects"]):
         missed = ", ".join(f"{o['name']} {o['placement_error_m'] * 100:.1f} cm from its target, moved {o['moved_m'] * 100:.1f} cm"
                            for o in final["objects"] if not o.get("success"))

@@ -30,7 +30,7 @@ def test_the_demo_calibrates_tracks_the_truth_and_places_objects(tmp_path, seed)
     assert summary_path.exists(), f"no summary (rc {r.returncode}): {r.stdout[-2000:]} {r.stderr[-2000:]}"
     s = json.loads(summary_path.read_text())
     cal = s["calibration"]
-    assert cal["phase"] == "done", (cal, r.stdout[-3000:])
+    assert cal["stage"] == "done", (cal, r.stdout[-3000:])
     # The operator holds each pose a little off and sways (0.2–0.7° per joint): a few degrees of
     # residual, well inside the fit's 10° limit.
     assert all(rms < 6.0 for _, rms in cal["residual_rms_deg"]), cal["residual_rms_deg"]

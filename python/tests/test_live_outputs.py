@@ -156,7 +156,7 @@ def live(tmp_path_factory) -> dict:
         while not finished.wait(0.1):
             s = pipe.snapshot()
             if not loaded.is_set():
-                if s["calibration"]["phase"] == "warm_up" and all(x["q_earth_sensor"] is not None for x in s["sensors"]):
+                if s["calibration"]["stage"] == "warm_up" and all(x["q_earth_sensor"] is not None for x in s["sensors"]):
                     assert pipe.command({"type": "command", "name": "load_calibration", "calibration": calibration})["ok"]
                     loaded.set()
             elif s["hold"] == "press the clutch to resume":

@@ -43,7 +43,7 @@ def test_a_board_is_welcomed_and_bad_packets_do_not_stop_the_pipeline():
     assert [b["id"] for b in s["boards"]] == [2]
     assert s["hold"] == "no calibration yet"
     assert s["ticks"] > 0 and s["hold_ticks"] == s["ticks"]
-    assert s["calibration"]["phase"] == "warm_up"
+    assert s["calibration"]["stage"] == "warm_up"
     assert {o["name"] for o in s["objects"]} == set()
     assert pipe.command({"type": "command", "name": "nonsense"})["ok"] is False
     assert pipe.command({"type": "command", "name": "estop"})["ok"] is True
@@ -87,7 +87,7 @@ def test_run_command_prints_its_summary(tmp_path, capsys):
 def test_the_console_says_why_each_arm_holds_and_why_the_robot_cannot_be_driven():
     from hapsuit.commands.run import _robot_line, _status
 
-    s = {"calibration": {"phase": "done"}, "teleop": {"hold": {"left": None, "right": "emergency stop"}},
+    s = {"calibration": {"stage": "done"}, "teleop": {"hold": {"left": None, "right": "emergency stop"}},
          "robot": {"enabled": True, "error": None}}
     assert _status(s) == "left teleoperating; right holds: emergency stop"
     assert _robot_line(s) is None

@@ -60,7 +60,7 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
                             "/hapsuit/right/hand_target", "/hapsuit/right_pinch/joint_states")}
                     time.sleep(0.05)
                 calibration = pipe.snapshot()["calibration"]
-                assert calibration["phase"] == "done", calibration
+                assert calibration["stage"] == "done", calibration
                 # the suit's data has stopped: the pipeline holds and the arm stays where it is
                 wait_until(lambda: (pipe.snapshot()["hold"] or "").startswith("no fresh data"), 5,
                            "the pipeline to hold on stale data")

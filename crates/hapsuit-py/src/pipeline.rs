@@ -366,7 +366,7 @@ impl PyLivePipeline {
         d.set_item("sensors", sensors)?;
         let v = p.calibration.view();
         let cal = PyDict::new(py);
-        cal.set_item("phase", v.phase)?;
+        cal.set_item("stage", v.stage)?;
         cal.set_item("countdown_s", v.countdown_s)?;
         cal.set_item("progress", v.progress)?;
         cal.set_item("message", v.message)?;

@@ -183,7 +183,7 @@ impl PySteppedSuit {
     /// model), fingers aiming at `finger_intent_m` [left, right] on the pinch devices, and the
     /// clutch buttons `clutch_down` [left, right], the trunk turned by `trunk_turn_rad` from the
     /// operator's heading (the warm-up's turn on the spot); then the pipeline's tick. Returns what the
-    /// operator can tell from the suit and the dashboard: the calibration's `phase`, each arm's
+    /// operator can tell from the suit and the dashboard: the calibration's `stage`, each arm's
     /// `engaged`, `hold` (why the robot holds, None while driven), each finger's distance
     /// `x_f_m` and the force the pinch device pushes it with `finger_force_n`.
     #[pyo3(signature = (q_left_rad, q_right_rad, finger_intent_m, clutch_down, trunk_turn_rad = 0.0))]
@@ -259,7 +259,7 @@ impl PySteppedSuit {
         }
         self.host_packets(board_us, t_us)?;
         let d = PyDict::new(py);
-        d.set_item("phase", self.pipeline.calibration.view().phase)?;
+        d.set_item("stage", self.pipeline.calibration.view().stage)?;
         d.set_item("calibrated", self.pipeline.calibration.result.is_some())?;
         d.set_item("hold", self.pipeline.view.hold.map(|h| h.describe()))?;
         d.set_item("engaged", Side::BOTH.map(|s| self.pipeline.engagement.engaged(s)))?;

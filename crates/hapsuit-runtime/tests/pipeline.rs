@@ -13,7 +13,7 @@ use hapsuit_proto::{
     ImuSettings, Payload, SuitKey, Window,
 };
 use hapsuit_proto::control::{Heartbeat, INPUT_CLUTCH};
-use hapsuit_runtime::pipeline::calibrate::Phase;
+use hapsuit_runtime::pipeline::calibrate::CalibrationStage;
 use hapsuit_runtime::pipeline::run::{apply, Command, Reply};
 use hapsuit_runtime::pipeline::boards::{haptic_board, imu_board, side_index};
 use hapsuit_simsuit::sim_backend::SimBackend;
@@ -602,10 +602,10 @@ fn commands_act_on_the_pipeline_or_say_why_not() {
     let saved = Calibration { heading_rad: 0.4, mountings: vec![(Segment::Torso, UnitQuaternion::identity())], residuals: vec![] };
     assert_eq!(apply(&mut p, Command::LoadCalibration(saved.clone()), 0).message, "calibration loaded (1 of 7 sensors)");
     assert_eq!(p.calibration.result, Some(saved));
-    assert_eq!(p.calibration.phase, Phase::Done);
+    assert_eq!(p.calibration.stage, CalibrationStage::Done);
     assert!(apply(&mut p, Command::QuickN, 5).ok);
-    assert_eq!(p.calibration.phase, Phase::WarmUp { since_us: 5 });
+    assert_eq!(p.calibration.stage, CalibrationStage::WarmUp { since_us: 5 });
     assert_eq!(err(apply(&mut p, Command::QuickN, 6)), "a calibration is under way");
     assert!(apply(&mut p, Command::CalibrateStart, 10).ok);
-    assert_eq!(p.calibration.phase, Phase::WarmUp { since_us: 10 });
+    assert_eq!(p.calibration.stage, CalibrationStage::WarmUp { since_us: 10 });
 }

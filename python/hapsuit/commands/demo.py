@@ -57,7 +57,7 @@ def demo_pipeline(key: bytes, seed: int, clock_scale: float, scene: Path, method
 def tracking_sample(s: dict) -> dict | None:
     """The pipeline's wrist and finger estimates at its newest tick, with every board's clock at
     that tick, from a snapshot: None while it holds (no fresh estimate then)."""
-    if s["hold"] is not None or s["calibration"]["phase"] != "done":
+    if s["hold"] is not None or s["calibration"]["stage"] != "done":
         return None
     return {"tick_t_us": s["tick_t_us"],
             "board_us": {b["id"]: b["board_us_at_tick"] for b in s["boards"] if b["board_us_at_tick"] is not None},
@@ -133,8 +133,8 @@ def why_not_placed(o: dict, final: dict, report: dict) -> str | None:
     if o.get("success"):
         return None
     cal = final["calibration"]
-    if cal["phase"] != "done":
-        return f"the calibration never completed ({cal['phase']}: {cal['message'] or 'no message'})"
+    if cal["stage"] != "done":
+        return f"the calibration never completed ({cal['stage']}: {cal['message'] or 'no message'})"
     if report.get("task_start_s") is None:
         return "the operator never started its task (no clutch prompt reached it)"
     moved_cm = 100 * o.get("moved_m", 0.0)

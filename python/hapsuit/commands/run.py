@@ -82,8 +82,8 @@ def baxter_backend(args):
 
 def _status(s: dict) -> str:
     cal = s["calibration"]
-    if cal["phase"] not in ("done", "idle"):
-        return f"calibration {cal['phase']}: {cal['message'] or ''} ({cal['countdown_s']:.1f} s)"
+    if cal["stage"] not in ("done", "idle"):
+        return f"calibration {cal['stage']}: {cal['message'] or ''} ({cal['countdown_s']:.1f} s)"
     return "; ".join(f"{side} {'teleoperating' if why is None else 'holds: ' + why}"
                      for side, why in s["teleop"]["hold"].items())
 
@@ -115,7 +115,7 @@ def summary(s: dict, console: Console) -> None:
         lat.add_row(stage, str(count), str(p50), str(p99), str(mx))
     console.print(lat)
     cal = s["calibration"]
-    console.print(f"calibration: {cal['phase']}" + (f" — {cal['message']}" if cal["message"] else ""))
+    console.print(f"calibration: {cal['stage']}" + (f" — {cal['message']}" if cal["message"] else ""))
     for side, a in s["arms"].items():
         console.print(f"{side} arm: engaged {a['engaged']}, hold {s['teleop']['hold'][side] or 'none'}, gripper {a.get('gripper_opening_m', 0) * 1000:.1f} mm, "
                       f"grip force {a.get('gripper_force_n', 0):.2f} N, {a['setpoints_sent']} haptic set-points sent")
@@ -169,11 +169,11 @@ def _run_mujoco(args, console: Console) -> int:
 
 def prompt_line(s: dict) -> tuple[tuple, str]:
     """What the operator is asked for in snapshot ``s``, as a key that changes with each new
-    prompt (step, attempt, arms, calibration phase, arms engaged) and the console's line for it."""
+    prompt (step, attempt, arms, calibration stage, arms engaged) and the console's line for it."""
     p, cal = s["prompt"], s["calibration"]
-    key = (p["step"], p["attempt"], tuple(p["sides"]), cal["phase"], tuple(s["teleop"]["engaged"].values()))
-    if p["step"] in ("warm_up", "pose_n", "pose_t", "pose_f") or cal["phase"] == "refused":
-        return key, f"calibration {cal['phase']}: {cal['message'] or ''}".rstrip(": ")
+    key = (p["step"], p["attempt"], tuple(p["sides"]), cal["stage"], tuple(s["teleop"]["engaged"].values()))
+    if p["step"] in ("warm_up", "pose_n", "pose_t", "pose_f") or cal["stage"] == "refused":
+        return key, f"calibration {cal['stage']}: {cal['message'] or ''}".rstrip(": ")
     arms = " and ".join(p["sides"]) or "robot"
     engaged = " and ".join(side for side, on in s["teleop"]["engaged"].items() if on)
     if p["step"] == "press_clutch" and engaged:
@@ -185,7 +185,7 @@ def prompt_line(s: dict) -> tuple[tuple, str]:
         text = f"teleoperating the {arms} arm"
     else:
         text = f"wait: {s['hold'] or p['step']}"
-    return key, (f"calibration done: {text}" if cal["phase"] == "done" and p["step"] == "press_clutch" and not engaged else text)
+    return key, (f"calibration done: {text}" if cal["stage"] == "done" and p["step"] == "press_clutch" and not engaged else text)
 
 
 def _new_errors(what: str, source, seen: int, console: Console) -> int:

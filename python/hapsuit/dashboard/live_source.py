@@ -97,7 +97,7 @@ class LiveSource:
                                "force_n": a["pinch_force_n"]}
                         for side, a in s["arms"].items() if a["pinch_x_f_m"] is not None},
             "teleop": s["teleop"],
-            "calibration": {"stage": cal["phase"], "countdown_s": cal["countdown_s"], "progress": cal["progress"],
+            "calibration": {"stage": cal["stage"], "countdown_s": cal["countdown_s"], "progress": cal["progress"],
                             "magcal": {x["segment"]: x["magcal_progress"] for x in s["sensors"]
                                        if x["magcal_progress"] is not None and x["samples"] > 0},
                             "residuals_deg": dict(cal["residual_rms_deg"]),

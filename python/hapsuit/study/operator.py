@@ -215,16 +215,16 @@ class OperatorModel:
         poses = {"n": "N", "t": "T", "f": "F", "idle": "N"}
         held = "N"
         for _ in range(int(240 / TICK_S)):
-            phase = self.feedback.get("phase", "idle")
-            if phase in ("done", "refused"):
+            stage = self.feedback.get("stage", "idle")
+            if stage in ("done", "refused"):
                 return
-            if phase == "warm_up":
+            if stage == "warm_up":
                 if held != "warm_up":
                     yield from self.wait(self.op.reaction_s)
                     held = "warm_up"
                 yield from self.warm_up()
                 continue
-            want = poses.get(phase, held)
+            want = poses.get(stage, held)
             if want != held:
                 yield from self.wait(self.op.reaction_s)
                 q = {s: np.array(_core.arm_pose_joint_angles(want, s)) for s in ("left", "right")}

@@ -100,7 +100,7 @@ def run_trial(operator: Operator, placement: Placement, side: str = "right", rec
     start = robot.object_position_m(placement.name)
     delay_ticks = max(1, int(round(operator.visual_delay_s / TICK_S)))
     history: deque[Seen] = deque(maxlen=delay_ticks + 1)
-    feedback = {"phase": "idle", "engaged": [False, False], "finger_force_n": [0.0, 0.0], "calibrated": False}
+    feedback = {"stage": "idle", "engaged": [False, False], "finger_force_n": [0.0, 0.0], "calibrated": False}
     drops, peak_force, was_near = 0, 0.0, False
     frames = []
     max_steps = int((120.0 + GIVE_UP_S) / TICK_S)  # the calibration (a warm-up of 20 s of motion, three poses), then the task

@@ -136,7 +136,7 @@ impl Rig {
                 let mut p = self.pipeline.lock().unwrap();
                 let v = p.calibration.view();
                 let engaged = [p.teleop.engaged(0), p.teleop.engaged(1)];
-                let state = format!("calibration {}, {}, engaged {engaged:?}", v.phase, p.view.hold.map_or("driving".into(), |h| h.describe()));
+                let state = format!("calibration {}, {}, engaged {engaged:?}", v.stage, p.view.hold.map_or("driving".into(), |h| h.describe()));
                 if state != shown {
                     eprintln!("  {:5.1} s: {state}", t0.elapsed().as_secs_f64());
                     shown = state;
@@ -160,7 +160,7 @@ impl Rig {
                     last_press = Instant::now();
                 }
                 if t0.elapsed() > timeout {
-                    return Err(format!("the pipeline did not engage within {timeout:?}: calibration {} ({:?}), hold {:?}", v.phase, v.message, p.view.hold));
+                    return Err(format!("the pipeline did not engage within {timeout:?}: calibration {} ({:?}), hold {:?}", v.stage, v.message, p.view.hold));
                 }
             }
             std::thread::sleep(Duration::from_millis(100));

@@ -9,7 +9,7 @@ use hapsuit_core::arm::{Calibration, Side};
 use hapsuit_proto::{ImuSample, ImuSettings};
 use nalgebra::UnitQuaternion;
 
-use super::calibrate::{CalibrationEvent, Phase};
+use super::calibrate::{CalibrationEvent, CalibrationStage};
 use crate::backend::ArmState;
 
 /// An operator's command the pipeline carried out (a refused one is not told).
@@ -21,9 +21,9 @@ pub enum Operator<'a> {
     EmergencyStop,
     ReleaseEmergencyStop,
     RetryPose,
-    /// The quick N-pose re-calibration started at `t_us`, the calibration now in `phase` (not a
+    /// The quick N-pose re-calibration started at `t_us`, the calibration now in `stage` (not a
     /// calibration start: it keeps the heading).
-    QuickN { t_us: i64, phase: &'a Phase },
+    QuickN { t_us: i64, stage: &'a CalibrationStage },
     /// A saved calibration taken into use.
     LoadCalibration(&'a Calibration),
 }
@@ -38,11 +38,11 @@ pub enum Observed<'a> {
     /// A sample that went through sensor `sensor`'s filter, with the estimate after it.
     ImuSample { sensor: usize, sample: &'a ImuSample, q_earth_sensor: &'a UnitQuaternion<f64> },
     Operator(Operator<'a>),
-    /// Tick `index` begins; `phase`: the calibration's as the operator's calls since the last tick
+    /// Tick `index` begins; `stage`: the calibration's as the operator's calls since the last tick
     /// left it (a calibration started there shows as a warm-up not seen at the last tick).
-    TickStart { index: u64, phase: &'a Phase },
-    /// What the live calibration did in the tick, from phase `before` to `after`.
-    Calibration { before: &'a Phase, after: &'a Phase, events: &'a [CalibrationEvent], result: Option<&'a Calibration> },
+    TickStart { index: u64, stage: &'a CalibrationStage },
+    /// What the live calibration did in the tick, from stage `before` to `after`.
+    Calibration { before: &'a CalibrationStage, after: &'a CalibrationStage, events: &'a [CalibrationEvent], result: Option<&'a Calibration> },
     /// The robot as read at the tick: every arm in use enabled, the back end's error.
     RobotStatus { enabled: bool, error: Option<&'a str> },
     /// The operator is asked for something new.

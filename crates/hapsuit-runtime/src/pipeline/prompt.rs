@@ -9,7 +9,7 @@
 use hapsuit_proto::control::{SIDE_LEFT, SIDE_RIGHT};
 use hapsuit_proto::{Capabilities, LinkState, Payload, Prompt, PromptStep};
 
-use super::calibrate::{LiveCalibration, Phase};
+use super::calibrate::{LiveCalibration, CalibrationStage};
 use super::engagement::HoldReason;
 use crate::receiver::Receiver;
 
@@ -45,9 +45,9 @@ pub fn prompt_now(calibration: &LiveCalibration, holds: [Option<HoldReason>; 2])
     let clutch = arms(|h| h == Some(HoldReason::AwaitingClutch));
     let engaged = arms(|h| h.is_none());
     let blocked = arms(|h| h.is_some_and(|r| r.blocks() && r != HoldReason::NotInUse));
-    let (step, sides) = match &calibration.phase {
-        Phase::Idle if calibration.result.is_none() => (PromptStep::Idle, 0),
-        Phase::Refused(_) if calibration.result.is_none() => (PromptStep::Wait, 0),
+    let (step, sides) = match &calibration.stage {
+        CalibrationStage::Idle if calibration.result.is_none() => (PromptStep::Idle, 0),
+        CalibrationStage::Refused(_) if calibration.result.is_none() => (PromptStep::Wait, 0),
         // Nothing followed and an arm holds for a reason its clutch cannot clear (its data went
         // stale): wait, even if the other arm could be engaged — the operator of the held arm
         // must not read a press_clutch for the other as "teleoperating".

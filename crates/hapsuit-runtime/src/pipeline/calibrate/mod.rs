@@ -16,7 +16,7 @@
 //!   same way; past the attempts the calibration is refused with the fit's message, and the
 //!   console's retry ([`LiveCalibration::retry_pose`]) asks for that pose afresh.
 //!
-//! What the operator sees — phase, prompt, countdown, progress, why a pose was not taken,
+//! What the operator sees — stage, prompt, countdown, progress, why a pose was not taken,
 //! residuals, refusal — is in [`CalibrationView`]; what happened in a tick (the warm-up's end, a
 //! pose captured) in [`LiveCalibration::events`], for the recording.
 //!
@@ -87,7 +87,7 @@ pub struct Capture {
 
 /// Where the calibration is.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Phase {
+pub enum CalibrationStage {
     /// Not started.
     Idle,
     WarmUp { since_us: i64 },
@@ -109,7 +109,7 @@ pub enum CalibrationEvent {
 #[derive(Debug, Clone, PartialEq)]
 pub struct CalibrationView {
     /// `idle`, `warm_up`, `n`, `t`, `f`, `done`, `refused`.
-    pub phase: &'static str,
+    pub stage: &'static str,
     /// Warm-up: time left before it goes on anyway; pose: time left of the still window [s].
     pub countdown_s: f64,
     /// Warm-up: the least magnetometer calibration progress (and of the motion asked);
@@ -132,7 +132,7 @@ enum Redo {
 
 pub struct LiveCalibration {
     pub params: LiveCalibrationParams,
-    pub phase: Phase,
+    pub stage: CalibrationStage,
     pub result: Option<Calibration>,
     /// What happened in the newest tick.
     pub events: Vec<CalibrationEvent>,
@@ -170,7 +170,7 @@ impl LiveCalibration {
     pub fn new(params: LiveCalibrationParams) -> Self {
         Self {
             params,
-            phase: Phase::Idle,
+            stage: CalibrationStage::Idle,
             result: None,
             events: Vec::with_capacity(2),
             segments: vec![],
@@ -199,7 +199,7 @@ impl LiveCalibration {
     pub fn start(&mut self, now_us: i64) {
         self.redo = None;
         self.restart_counts();
-        self.phase = Phase::WarmUp { since_us: now_us };
+        self.stage = CalibrationStage::WarmUp { since_us: now_us };
     }
 
     fn restart_counts(&mut self) {
@@ -226,9 +226,9 @@ impl LiveCalibration {
         self.now_us = now_us;
         self.events.clear();
         self.magcal_best = self.magcal.update(sensors);
-        match self.phase.clone() {
-            Phase::WarmUp { since_us } => self.warm_up(now_us, dt_us, since_us, sensors),
-            Phase::Capture(c) => self.capture(now_us, sensors, c),
+        match self.stage.clone() {
+            CalibrationStage::WarmUp { since_us } => self.warm_up(now_us, dt_us, since_us, sensors),
+            CalibrationStage::Capture(c) => self.capture(now_us, sensors, c),
             _ => {}
         }
     }

@@ -3,14 +3,14 @@
 
 use hapsuit_core::arm::{Calibration, Pose};
 
-use super::{LiveCalibration, Phase, Redo};
+use super::{LiveCalibration, CalibrationStage, Redo};
 
 impl LiveCalibration {
 
     /// Asks again for the pose the calibration was refused on (by the fit, or not captured in
     /// time), with fresh attempts, keeping the other poses. Returns the pose to hold.
     pub fn retry_pose(&mut self) -> Result<Pose, String> {
-        let (true, Some(index)) = (matches!(self.phase, Phase::Refused(_)), self.refused_pose) else {
+        let (true, Some(index)) = (matches!(self.stage, CalibrationStage::Refused(_)), self.refused_pose) else {
             return Err("no refused calibration to retry: start the calibration".into());
         };
         self.refused_pose = None;
@@ -33,12 +33,12 @@ impl LiveCalibration {
         if self.result.is_none() {
             return Err("the quick N-pose re-calibration needs a calibration (calibrate or load one first)".into());
         }
-        if matches!(self.phase, Phase::WarmUp { .. } | Phase::Capture(_)) {
+        if matches!(self.stage, CalibrationStage::WarmUp { .. } | CalibrationStage::Capture(_)) {
             return Err("a calibration is under way".into());
         }
         self.restart_counts();
         self.redo = Some(Redo::QuickN);
-        self.phase = Phase::WarmUp { since_us: now_us };
+        self.stage = CalibrationStage::WarmUp { since_us: now_us };
         Ok(())
     }
 
@@ -46,6 +46,6 @@ impl LiveCalibration {
     pub fn load(&mut self, calibration: Calibration) {
         self.redo = None;
         self.result = Some(calibration);
-        self.phase = Phase::Done;
+        self.stage = CalibrationStage::Done;
     }
 }

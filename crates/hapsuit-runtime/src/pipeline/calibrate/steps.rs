@@ -6,7 +6,7 @@ use hapsuit_core::arm::{check_pose, Calibration, CalibrationError, Pose, PoseFit
 use nalgebra::UnitQuaternion;
 
 use super::super::sensor::SensorFilter;
-use super::{CalibrationEvent, Capture, LiveCalibration, Phase, Redo};
+use super::{CalibrationEvent, Capture, LiveCalibration, CalibrationStage, Redo};
 
 impl LiveCalibration {
     pub(super) fn warm_up(&mut self, now_us: i64, dt_us: i64, since_us: i64, sensors: &[SensorFilter; 7]) {
@@ -43,7 +43,7 @@ impl LiveCalibration {
         self.poses = vec![[UnitQuaternion::identity(); 3]; present.len()];
         self.segments = present;
         self.prompt(0, now_us);
-        if let (false, Phase::Capture(c)) = (quick, &mut self.phase) {
+        if let (false, CalibrationStage::Capture(c)) = (quick, &mut self.stage) {
             // The person moved during the warm-up: it counts as the movement into the N-pose.
             c.moved = self.warm_up_moved;
         }
@@ -53,7 +53,7 @@ impl LiveCalibration {
     pub(super) fn prompt(&mut self, index: usize, now_us: i64) {
         self.attempts[index] += 1;
         self.window.iter_mut().for_each(Vec::clear);
-        self.phase = Phase::Capture(Capture { index, still_since_us: None, moved: false, prompted_us: now_us, attempt: self.attempts[index] });
+        self.stage = CalibrationStage::Capture(Capture { index, still_since_us: None, moved: false, prompted_us: now_us, attempt: self.attempts[index] });
     }
 
     /// Whether the sensors now hold pose `index` (the N-pose is the reference: anything still).
@@ -104,7 +104,7 @@ impl LiveCalibration {
         if (now_us - c.prompted_us) as f64 * 1e-6 >= self.params.pose_timeout_s {
             return self.timed_out(now_us, c);
         }
-        self.phase = Phase::Capture(c);
+        self.stage = CalibrationStage::Capture(c);
     }
 
     /// Pose `c.index` was not captured in time: asked again (from the N-pose on when it did not
@@ -117,7 +117,7 @@ impl LiveCalibration {
         });
         if c.attempt >= self.params.max_attempts {
             self.refused_pose = Some(c.index);
-            self.phase = Phase::Refused(format!("the {pose}-pose was not captured in {} prompts of {:.0} s: {why}", c.attempt, self.params.pose_timeout_s));
+            self.stage = CalibrationStage::Refused(format!("the {pose}-pose was not captured in {} prompts of {:.0} s: {why}", c.attempt, self.params.pose_timeout_s));
             return;
         }
         let back_to_n = misfit && c.index > 0 && self.redo.is_none();
@@ -151,16 +151,16 @@ impl LiveCalibration {
                 // The next pose differs by 90° from this one: holding this one never fits it,
                 // so no movement need be seen first.
                 self.attempts[c.index + 1] += 1;
-                self.phase = Phase::Capture(Capture { index: c.index + 1, still_since_us: None, moved: true, prompted_us: now_us, attempt: self.attempts[c.index + 1] });
+                self.stage = CalibrationStage::Capture(Capture { index: c.index + 1, still_since_us: None, moved: true, prompted_us: now_us, attempt: self.attempts[c.index + 1] });
             }
             Some(Redo::QuickN) => {
                 let n_pose: Vec<_> = self.segments.iter().zip(&self.poses).map(|(s, q)| (*s, q[0])).collect();
-                self.phase = match &self.result {
+                self.stage = match &self.result {
                     Some(cal) => {
                         self.result = Some(cal.recalibrate_n_pose(&n_pose));
-                        Phase::Done
+                        CalibrationStage::Done
                     }
-                    None => Phase::Refused("the quick N-pose re-calibration needs a calibration to keep the heading of".into()),
+                    None => CalibrationStage::Refused("the quick N-pose re-calibration needs a calibration to keep the heading of".into()),
                 };
             }
             _ => self.fit(now_us),
@@ -174,20 +174,20 @@ impl LiveCalibration {
         match Calibration::from_poses(&windows, &self.params.fit) {
             Ok(c) => {
                 self.result = Some(c);
-                self.phase = Phase::Done;
+                self.stage = CalibrationStage::Done;
             }
             Err(e @ CalibrationError::PoseMisfit { pose, .. }) => {
                 let index = Pose::ALL.iter().position(|p| *p == pose).expect("a pose of the protocol");
                 if self.attempts[index] >= self.params.max_attempts {
                     self.refused_pose = Some(index);
-                    self.phase = Phase::Refused(e.to_string());
+                    self.stage = CalibrationStage::Refused(e.to_string());
                 } else {
                     self.again = Some(format!("refused by the fit: {e}"));
                     self.redo = Some(Redo::Pose);
                     self.prompt(index, now_us);
                 }
             }
-            Err(e) => self.phase = Phase::Refused(e.to_string()),
+            Err(e) => self.stage = CalibrationStage::Refused(e.to_string()),
         }
     }
 }

@@ -68,10 +68,10 @@ fn the_protocol_calibrates_and_a_still_moment_before_the_n_prompt_is_not_taken()
     let mut t = 0;
     // Still in the N-pose from the start: without a movement after the prompt it waits.
     play(&mut cal, &mut s, &[(Show::Pose(Pose::N), 100)], &mut t, &x, false);
-    assert_eq!(cal.view().phase, "n");
+    assert_eq!(cal.view().stage, "n");
     assert_eq!(cal.prompt_step(), Some((PromptStep::PoseN, 1)));
     play(&mut cal, &mut s, &PROTOCOL, &mut t, &x, false);
-    assert_eq!(cal.view().phase, "done", "{:?}", cal.phase);
+    assert_eq!(cal.view().stage, "done", "{:?}", cal.stage);
     let c = cal.result.as_ref().unwrap();
     assert!((c.heading_rad - 1.1).abs() < 1e-6, "{}", c.heading_rad);
     for (k, seg) in Segment::ALL.iter().enumerate() {
@@ -90,19 +90,19 @@ fn a_wrong_pose_is_not_taken_and_the_prompt_says_which_sensor() {
     // The F-pose held (still) when the T-pose is asked: never captured, the prompt says why.
     play(&mut cal, &mut s, &[(Show::Pose(Pose::F), 100)], &mut t, &x, false);
     let v = cal.view();
-    assert_eq!(v.phase, "t");
+    assert_eq!(v.stage, "t");
     let msg = v.message.unwrap();
     assert!(msg.starts_with("hold the T-pose still: ") && msg.contains("arm: not the T-pose"), "{msg}");
     // The person moves into the T-pose: taken.
     play(&mut cal, &mut s, &[(Show::Moving, 10), (Show::Pose(Pose::T), 40)], &mut t, &x, false);
-    assert_eq!(cal.view().phase, "f");
+    assert_eq!(cal.view().stage, "f");
     // Moving all the time: it waits, then asks again (attempt 2) past the timeout.
     play(&mut cal, &mut s, &[(Show::Moving, 210)], &mut t, &x, false);
     let v = cal.view();
-    assert_eq!((v.phase, v.attempt), ("f", 2), "{:?}", cal.phase);
+    assert_eq!((v.stage, v.attempt), ("f", 2), "{:?}", cal.stage);
     assert!(v.message.unwrap().contains("not taken in 2 s: not held still"));
     play(&mut cal, &mut s, &[(Show::Pose(Pose::F), 40)], &mut t, &x, false);
-    assert_eq!(cal.view().phase, "done", "{:?}", cal.phase);
+    assert_eq!(cal.view().stage, "done", "{:?}", cal.stage);
 }
 
 #[test]
@@ -119,20 +119,20 @@ fn a_pose_the_fit_refuses_is_asked_again_then_refused_and_retried() {
     // The left forearm's strap slipped during the T-pose: the fit refuses T and asks again.
     play(&mut cal, &mut s, &PROTOCOL, &mut t, &x, true);
     let v = cal.view();
-    assert_eq!((v.phase, v.attempt), ("t", 2), "{:?}", cal.phase);
+    assert_eq!((v.stage, v.attempt), ("t", 2), "{:?}", cal.stage);
     assert!(v.message.unwrap().contains("refused by the fit: left_forearm"));
     play(&mut cal, &mut s, &[(Show::Moving, 20), (Show::Pose(Pose::T), 40)], &mut t, &x, true);
     let v = cal.view();
-    assert_eq!(v.phase, "refused", "{:?}", cal.phase);
+    assert_eq!(v.stage, "refused", "{:?}", cal.stage);
     assert!(v.message.unwrap().starts_with("left_forearm"));
     assert!(cal.result.is_none());
     // The console's retry: T again, N and F kept (never shown again).
     assert_eq!(cal.retry_pose(), Ok(Pose::T));
-    assert_eq!(cal.view().phase, "t");
+    assert_eq!(cal.view().stage, "t");
     play(&mut cal, &mut s, &[(Show::Pose(Pose::T), 40)], &mut t, &x, false);
-    assert_eq!(cal.view().phase, "t", "a retried pose waits for a movement first");
+    assert_eq!(cal.view().stage, "t", "a retried pose waits for a movement first");
     play(&mut cal, &mut s, &[(Show::Moving, 20), (Show::Pose(Pose::T), 40)], &mut t, &x, false);
-    assert_eq!(cal.view().phase, "done", "{:?}", cal.phase);
+    assert_eq!(cal.view().stage, "done", "{:?}", cal.stage);
     let c = cal.result.clone().unwrap();
     assert!((c.heading_rad - 1.1).abs() < 1e-6, "{}", c.heading_rad);
     assert!(cal.retry_pose().is_err(), "a calibration that fits has nothing to retry");
@@ -144,7 +144,7 @@ fn a_pose_the_fit_refuses_is_asked_again_then_refused_and_retried() {
     x[2] = UnitQuaternion::from_euler_angles(0.0, 0.0, 0.4) * x[2];
     cal.quick_n(t).unwrap();
     play(&mut cal, &mut s, &[(Show::Moving, 5), (Show::Pose(Pose::N), 45)], &mut t, &x, false);
-    assert_eq!(cal.view().phase, "done", "{:?}", cal.phase);
+    assert_eq!(cal.view().stage, "done", "{:?}", cal.stage);
     let q = cal.result.as_ref().unwrap();
     assert_eq!(q.heading_rad, c.heading_rad);
     for (k, seg) in Segment::ALL.iter().enumerate() {
@@ -152,7 +152,7 @@ fn a_pose_the_fit_refuses_is_asked_again_then_refused_and_retried() {
     }
     let mut fresh = LiveCalibration::new(LiveCalibrationParams::default());
     fresh.load(c.clone());
-    assert_eq!(fresh.view().phase, "done");
+    assert_eq!(fresh.view().stage, "done");
     assert_eq!(fresh.result, Some(c));
 }
 
@@ -167,14 +167,14 @@ fn the_warm_up_ends_when_the_magnetometers_are_calibrated_not_on_a_clock() {
     let mut t = 0;
     play(&mut cal, &mut s, &[(Show::Moving, 2900)], &mut t, &x, false);
     let v = cal.view();
-    assert_eq!(v.phase, "warm_up");
+    assert_eq!(v.stage, "warm_up");
     assert!(v.progress < 1.0 && v.message.unwrap().contains("magnetometer calibration"));
     assert!(cal.events.is_empty());
     // At the longest warm-up it goes on, saying which sensors are not done.
     play(&mut cal, &mut s, &[(Show::Moving, 100)], &mut t, &x, false);
-    assert_eq!(cal.view().phase, "n");
+    assert_eq!(cal.view().stage, "n");
     play(&mut cal, &mut s, &PROTOCOL, &mut t, &x, false);
-    assert_eq!(cal.view().phase, "done");
+    assert_eq!(cal.view().stage, "done");
     assert!(cal.view().message.unwrap().starts_with("magnetometer calibration incomplete after 30 s: torso"));
     // Sensors without magnetometer calibration: the warm-up ends after its motion (0.5 s
     // of turning; a pause does not count).
@@ -183,8 +183,8 @@ fn the_warm_up_ends_when_the_magnetometers_are_calibrated_not_on_a_clock() {
     cal.start(0);
     let mut t = 0;
     play(&mut cal, &mut s, &[(Show::Moving, 30), (Show::Pose(Pose::N), 100), (Show::Moving, 20)], &mut t, &x, false);
-    assert_eq!(cal.view().phase, "warm_up", "0.49 s of turning");
+    assert_eq!(cal.view().stage, "warm_up", "0.49 s of turning");
     play(&mut cal, &mut s, &[(Show::Moving, 1)], &mut t, &x, false);
-    assert_eq!(cal.view().phase, "n");
+    assert_eq!(cal.view().stage, "n");
     assert_eq!(cal.events, vec![CalibrationEvent::WarmUp { start_us: 0, end_us: 1_510_000, complete: true }]);
 }

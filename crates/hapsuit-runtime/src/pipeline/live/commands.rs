@@ -87,7 +87,7 @@ impl Pipeline {
     pub fn quick_n(&mut self, now_us: i64) -> Result<(), String> {
         self.calibration.quick_n(now_us)?;
         let t_us = self.view.t_us;
-        let result = tell(&mut self.recorder, t_us, Observed::Operator(Operator::QuickN { t_us: now_us, phase: &self.calibration.phase }));
+        let result = tell(&mut self.recorder, t_us, Observed::Operator(Operator::QuickN { t_us: now_us, stage: &self.calibration.stage }));
         self.keep_recording_error(result);
         Ok(())
     }

@@ -22,16 +22,16 @@ impl Pipeline {
         if let Some(e) = self.recording_error.take() {
             return Err(e.into());
         }
-        tell(&mut self.recorder, now_us, Observed::TickStart { index: self.view.ticks, phase: &self.calibration.phase })?;
+        tell(&mut self.recorder, now_us, Observed::TickStart { index: self.view.ticks, stage: &self.calibration.stage })?;
         self.receiver.poll(now_us);
         // Board (re)connections show in the sessions of their data (see `datagram`).
         self.receiver.take_events().for_each(drop);
         let had_calibration = self.calibration.result.is_some();
-        let phase_before = self.recorder.is_some().then(|| self.calibration.phase.clone());
+        let stage_before = self.recorder.is_some().then(|| self.calibration.stage.clone());
         self.calibration.tick(now_us, &self.sensors);
-        if let Some(before) = &phase_before {
+        if let Some(before) = &stage_before {
             let c = &self.calibration;
-            tell(&mut self.recorder, now_us, Observed::Calibration { before, after: &c.phase, events: &c.events, result: c.result.as_ref() })?;
+            tell(&mut self.recorder, now_us, Observed::Calibration { before, after: &c.stage, events: &c.events, result: c.result.as_ref() })?;
         }
         let (fault, enabled) = self.read_robot();
         let error = match &fault {

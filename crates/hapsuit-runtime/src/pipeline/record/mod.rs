@@ -22,7 +22,7 @@ use hapsuit_proto::{ImuSample, ImuSettings};
 use nalgebra::UnitQuaternion;
 
 use super::boards::side_index;
-use super::calibrate::{CalibrationEvent, Phase};
+use super::calibrate::{CalibrationEvent, CalibrationStage};
 use crate::recording::{FrameTransform, HapticSample, Recorder, RecordingError};
 
 /// Per segment, in the order of `Segment::ALL`.
@@ -113,10 +113,10 @@ pub fn tick(rec: &mut Recorder, t_us: i64, index: u64) -> Result<(), RecordingEr
     rec.tick(TICK_TOPIC, t_us, index, "")
 }
 
-/// What the live calibration did in one tick (from phase `before` to `after` at `t_us`, its
+/// What the live calibration did in one tick (from stage `before` to `after` at `t_us`, its
 /// `events`): the warm-up's end, a pose captured over its still window, the calibration made, or
 /// refused.
-pub fn calibration_step(rec: &mut Recorder, t_us: i64, before: &Phase, after: &Phase, events: &[CalibrationEvent], result: Option<&Calibration>) -> Result<(), RecordingError> {
+pub fn calibration_step(rec: &mut Recorder, t_us: i64, before: &CalibrationStage, after: &CalibrationStage, events: &[CalibrationEvent], result: Option<&Calibration>) -> Result<(), RecordingError> {
     for e in events {
         let e = match e {
             CalibrationEvent::WarmUp { start_us, end_us, complete } => {
@@ -129,8 +129,8 @@ pub fn calibration_step(rec: &mut Recorder, t_us: i64, before: &Phase, after: &P
         rec.text(CALIBRATION_TOPIC, t_us, &e.to_string())?;
     }
     let e = match (after, result) {
-        (Phase::Done, Some(c)) if before != after => serde_json::json!({"event": "done", "calibration": calibration_json(c)}),
-        (Phase::Refused(m), _) if before != after => serde_json::json!({"event": "refused", "message": m}),
+        (CalibrationStage::Done, Some(c)) if before != after => serde_json::json!({"event": "done", "calibration": calibration_json(c)}),
+        (CalibrationStage::Refused(m), _) if before != after => serde_json::json!({"event": "refused", "message": m}),
         _ => return Ok(()),
     };
     rec.text(CALIBRATION_TOPIC, t_us, &e.to_string())

@@ -1,14 +1,14 @@
 //! The recording as an observer of the pipeline ([`super::super::observer::Observed`]): each
 //! event into its MCAP channels (the functions of [`super`]), keeping what only the recording
 //! needs: the IMU settings and the robot's status last written (written again when they change),
-//! and the calibration's phase after the last tick (to see a calibration started between ticks).
+//! and the calibration's stage after the last tick (to see a calibration started between ticks).
 
 use std::path::PathBuf;
 
 use hapsuit_core::arm::Side;
 use hapsuit_proto::ImuSettings;
 
-use super::super::calibrate::Phase;
+use super::super::calibrate::CalibrationStage;
 use super::super::observer::{Observed, Operator, TickRecord};
 use crate::recording::markers::{self, SceneShapes};
 use crate::recording::{Recorder, RecordingError};
@@ -17,7 +17,7 @@ pub struct RecordingObserver {
     recorder: Recorder,
     settings: [Option<ImuSettings>; 7],
     status: Option<(bool, Option<String>)>,
-    phase_after_tick: Phase,
+    stage_after_tick: CalibrationStage,
 }
 
 impl RecordingObserver {
@@ -25,7 +25,7 @@ impl RecordingObserver {
     pub fn start(mut recorder: Recorder, t_us: i64, params_json: &str, urdf_text: &str) -> Result<Self, RecordingError> {
         super::params(&mut recorder, t_us, params_json)?;
         recorder.robot_description(t_us, urdf_text)?;
-        Ok(Self { recorder, settings: [None; 7], status: None, phase_after_tick: Phase::Idle })
+        Ok(Self { recorder, settings: [None; 7], status: None, stage_after_tick: CalibrationStage::Idle })
     }
 
     /// The robot world's table and objects as markers at `t_us` (`recording::markers`), for a
@@ -53,20 +53,20 @@ impl RecordingObserver {
             Observed::ImuSettings { .. } => Ok(()),
             Observed::ImuSample { sensor, sample, q_earth_sensor } => super::imu_sample(rec, sensor, t_us, sample, q_earth_sensor),
             Observed::Operator(op) => {
-                if let Operator::QuickN { phase, .. } = op {
-                    self.phase_after_tick.clone_from(phase);
+                if let Operator::QuickN { stage, .. } = op {
+                    self.stage_after_tick.clone_from(stage);
                 }
                 super::event(rec, t_us, &operator_json(&op))
             }
-            Observed::TickStart { index, phase } => {
-                if let (true, Phase::WarmUp { since_us }) = (*phase != self.phase_after_tick, phase) {
+            Observed::TickStart { index, stage } => {
+                if let (true, CalibrationStage::WarmUp { since_us }) = (*stage != self.stage_after_tick, stage) {
                     super::event(rec, t_us, &serde_json::json!({"event": "calibration_start", "t_us": since_us}))?;
                 }
                 super::tick(rec, t_us, index)
             }
             Observed::Calibration { before, after, events, result } => {
                 super::calibration_step(rec, t_us, before, after, events, result)?;
-                self.phase_after_tick.clone_from(after);
+                self.stage_after_tick.clone_from(after);
                 Ok(())
             }
             Observed::RobotStatus { enabled, error } => {
