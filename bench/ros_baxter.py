@@ -31,7 +31,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python" / "tests"))
 from ros_harness import Ros, backend_for  # noqa: E402
 
-from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD  # noqa: E402
+from hapsuit.robots.model import BAXTER_NEUTRAL_Q_RAD  # noqa: E402
 
 STEPS = 150
 SESSIONS = 5  # each a new back end, so a new phase between its 100 Hz loop and the sim's

@@ -15,7 +15,7 @@ from hapsuit.orientation import METHODS, OrientationFilter, estimate_orientation
 from hapsuit import arms
 
 # --- robot kinematics, teleoperation and haptics ---
-from hapsuit.robot import RobotModel
+from hapsuit.robots.model import RobotModel
 
 __all__ = [
     "__version__",

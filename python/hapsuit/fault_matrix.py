@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from hapsuit.commands.demo import demo_pipeline
-from hapsuit.robot import assets_dir
+from hapsuit.robots.model import assets_dir
 from hapsuit.sight import Eyes
 
 SCENE = assets_dir() / "scenes" / "pick_place.toml"

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hapsuit import _core
-from hapsuit.robot import baxter_urdf_path, read_urdf
+from hapsuit.robots.model import baxter_urdf_path, read_urdf
 from hapsuit.robots.sim import SimRobot
 from hapsuit.processed_session import ProcessedSession
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD
+from hapsuit.robots.model import BAXTER_NEUTRAL_Q_RAD
 from hapsuit.robots.baxter import joint_limits
 from hapsuit.ros import environment
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import hapsuit
-from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD
+from hapsuit.robots.model import BAXTER_NEUTRAL_Q_RAD
 
 
 @pytest.fixture(scope="module")

@@ -20,7 +20,7 @@ from hapsuit.dashboard import Dashboard
 from hapsuit.dashboard.live_source import BOARD_NAMES, LiveSource
 from hapsuit.dashboard.scene_state import Subject, human_points_torso_m, sensors_torso
 from hapsuit.dashboard.server import ACK
-from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import assets_dir, baxter_urdf_path, read_urdf
 
 SEGMENTS = ["torso", "left_upperarm", "left_forearm", "left_hand", "right_upperarm", "right_forearm", "right_hand"]
 

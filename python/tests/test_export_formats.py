@@ -23,7 +23,7 @@ from quaternion_check import quat_mul, rotate
 from hapsuit import _core
 from hapsuit.cli import main
 from hapsuit.recording import read_messages
-from hapsuit.robot import baxter_urdf_path, read_urdf
+from hapsuit.robots.model import baxter_urdf_path, read_urdf
 
 opensim.Logger.removeFileSink()  # no opensim.log in the working folder
 KEY = bytes(range(32))

@@ -34,7 +34,7 @@ from hapsuit.live_out.foxglove import FoxgloveLive, channel_types
 from hapsuit.live_out.lsl import STREAMS, LslOutlets
 from hapsuit.live_out.publisher import SnapshotPublisher
 from hapsuit.recording import read_messages
-from hapsuit.robot import RobotModel, assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import RobotModel, assets_dir, baxter_urdf_path, read_urdf
 
 KEY = bytes(range(32))
 SEGMENTS = ("torso", "left_upperarm", "left_forearm", "left_hand", "right_upperarm", "right_forearm", "right_hand")

@@ -11,7 +11,7 @@ from pathlib import Path
 from hapsuit import _core, pairing
 from hapsuit.cli import main
 from hapsuit.recording import read_messages
-from hapsuit.robot import baxter_urdf_path, read_urdf
+from hapsuit.robots.model import baxter_urdf_path, read_urdf
 
 VECTORS = Path(__file__).resolve().parents[2] / "spec" / "vectors" / "protocol" / "packets.json"
 

@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from hapsuit.robot import BAXTER_FINGERTIP_PAST_GRIPPER_M, RobotModel, baxter_urdf_path
+from hapsuit.robots.model import BAXTER_FINGERTIP_PAST_GRIPPER_M, RobotModel, baxter_urdf_path
 from hapsuit.robots.mujoco import MujocoRobot
 from hapsuit.robots.mujoco_model import GRIPPER, OBJECTS, SIDES
 
@@ -184,7 +184,7 @@ def test_the_live_pipeline_drives_the_mujoco_world():
     import time
 
     from hapsuit import _core
-    from hapsuit.robot import read_urdf
+    from hapsuit.robots.model import read_urdf
 
     robot = MujocoRobot(objects=[("tennis_ball", 0.70, -0.70)])
     q0 = {s: robot.read_state().arms[s].q_rad for s in SIDES}

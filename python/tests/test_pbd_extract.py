@@ -12,7 +12,7 @@ from hapsuit.cli import main
 from hapsuit.pbd import PHASES
 from hapsuit.pbd.demos import Demo
 from hapsuit.pbd.extract import extract
-from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD, RobotModel
+from hapsuit.robots.model import BAXTER_NEUTRAL_Q_RAD, RobotModel
 from hapsuit.robots.mujoco_model import GRIPPER, TABLE
 
 T0_US = 1_700_000_000_000_000

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from hapsuit import _core
-from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import BAXTER_NEUTRAL_Q_RAD, baxter_urdf_path, read_urdf
 from hapsuit.robots.base import ArmState, RobotBackend, RobotState
 from hapsuit.robots.sim import SimRobot
 

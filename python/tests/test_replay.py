@@ -23,7 +23,7 @@ from hapsuit.arms import task_window
 from hapsuit.cli import main
 from hapsuit.commands.demo import scene_objects
 from hapsuit.recording import read_info, read_messages
-from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import assets_dir, baxter_urdf_path, read_urdf
 
 KEY = bytes(range(32))
 TOLERANCE = 1e-9
@@ -103,7 +103,7 @@ def test_a_stepped_run_replays_every_estimate_and_another_method_is_compared(ste
 KILLED = textwrap.dedent("""
     import os, signal
     from hapsuit import _core
-    from hapsuit.robot import baxter_urdf_path, read_urdf
+    from hapsuit.robots.model import baxter_urdf_path, read_urdf
     def on_tick(tick, ticks):
         if tick == 4000:  # during the task, past the calibration (at 35 s)
             os.kill(os.getpid(), signal.SIGKILL)

@@ -6,7 +6,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import hapsuit
-from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD, baxter_urdf_path
+from hapsuit.robots.model import BAXTER_NEUTRAL_Q_RAD, baxter_urdf_path
 
 J_NEUTRAL = np.array([
     [-0.571858, -0.145290, -0.397264, -0.238383, -0.178425, -0.178872, 0],

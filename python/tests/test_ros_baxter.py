@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from ros_harness import backend_for, drive, drive_until_moved, echo_rate_hz, ros, wait_until  # noqa: F401 - ros is a fixture
 
-from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD
+from hapsuit.robots.model import BAXTER_NEUTRAL_Q_RAD
 from hapsuit.ros import topics
 
 TARGET = np.array([0.3, -0.4, 0.1, 1.0, 0.2, 1.0, 0.1])

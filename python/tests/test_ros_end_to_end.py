@@ -16,7 +16,7 @@ import numpy as np
 from ros_harness import backend_for, fields, ros, wait_until  # noqa: F401 - ros is a fixture
 
 from hapsuit import _core
-from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import assets_dir, baxter_urdf_path, read_urdf
 from hapsuit.ros import topics
 from hapsuit.ros.live import LiveBridge
 

@@ -15,7 +15,7 @@ import pytest
 from ros_harness import backend_for, ros, wait_until  # noqa: F401 - ros is a fixture
 
 from hapsuit import _core
-from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import assets_dir, baxter_urdf_path, read_urdf
 from hapsuit.ros import topics
 
 SCENE = assets_dir() / "scenes" / "pick_place.toml"

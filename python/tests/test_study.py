@@ -78,7 +78,7 @@ def test_the_mujoco_world_shows_its_objects_to_the_pipeline_and_the_dashboard():
 
     from hapsuit import _core
     from hapsuit.dashboard.scene_state import scene_objects
-    from hapsuit.robot import baxter_urdf_path, read_urdf
+    from hapsuit.robots.model import baxter_urdf_path, read_urdf
     from hapsuit.robots.mujoco import MujocoRobot
     from hapsuit.robots.mujoco_model import OBJECTS, TABLE
 

@@ -80,7 +80,7 @@ def test_the_robot_draws_the_circle_scaled(circle):
 
 
 def open_urdf():
-    from hapsuit.robot import baxter_urdf_path
+    from hapsuit.robots.model import baxter_urdf_path
     return baxter_urdf_path().read_text()
 
 

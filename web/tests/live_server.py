@@ -17,7 +17,7 @@ from hapsuit import _core
 from hapsuit.commands.demo import scene_objects
 from hapsuit.dashboard import Dashboard
 from hapsuit.dashboard.live_source import LiveSource
-from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import assets_dir, baxter_urdf_path, read_urdf
 
 SEED = 1
 

@@ -31,7 +31,7 @@ from hapsuit.arms_io import write_json_atomic
 from hapsuit.commands import console
 from hapsuit.commands.eval_haptics import evaluate_recording, summary_line
 from hapsuit.commands.run import _status, summary
-from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import assets_dir, baxter_urdf_path, read_urdf
 from hapsuit.sight import Eyes
 
 SIDES = ("left", "right")

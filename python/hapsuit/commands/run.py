@@ -21,7 +21,7 @@ from hapsuit import _core, live_out, pairing
 from hapsuit.commands import console
 from hapsuit.commands.teleop import _objects
 from hapsuit.ros import topics
-from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import assets_dir, baxter_urdf_path, read_urdf
 
 
 def _key(args) -> bytes:

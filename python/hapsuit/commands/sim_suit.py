@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from hapsuit import _core, pairing
-from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import assets_dir, baxter_urdf_path, read_urdf
 
 
 def default_scene_path() -> Path:

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from hapsuit import _core
-from hapsuit.robot import RobotModel, baxter_urdf_path
+from hapsuit.robots.model import RobotModel, baxter_urdf_path
 from hapsuit.processed_session import Subject  # the operator's lengths, as sessions give them
 
 #: The Baxter links whose origins the dashboard reports (each arm), drawn and checked by the tests.

@@ -32,7 +32,7 @@ from typing import Protocol
 from aiohttp import WSMsgType, web
 
 from hapsuit.dashboard.access import OPERATOR, VIEWER, VIEWER_COMMANDS, Access, is_loopback
-from hapsuit.robot import assets_dir as robot_assets_dir
+from hapsuit.robots.model import assets_dir as robot_assets_dir
 
 log = logging.getLogger(__name__)
 

@@ -34,7 +34,7 @@ from scipy.spatial.transform import Rotation
 from hapsuit import _core
 from hapsuit.export.motion import SIDES
 from hapsuit.live_out import LiveOutputError
-from hapsuit.robot import RobotModel, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import RobotModel, baxter_urdf_path, read_urdf
 from hapsuit.ros.live import suit_snapshot
 from hapsuit.processed_session import Subject
 

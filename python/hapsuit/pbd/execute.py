@@ -23,7 +23,7 @@ from hapsuit.pbd import PHASE_FRAME, PHASES
 from hapsuit.pbd.gate import SkillGate, SkillStopped
 from hapsuit.pbd.segment import HOLD_FRACTION, OPEN_MARGIN_M
 from hapsuit.pbd.skill import MOVING_PHASES, Skill
-from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD, RobotModel
+from hapsuit.robots.model import BAXTER_NEUTRAL_Q_RAD, RobotModel
 from hapsuit.robots.base import RobotBackend
 
 #: Control step [s] (the live pipeline's 100 Hz).

@@ -20,7 +20,7 @@ import numpy as np
 from hapsuit.pbd.demos import Demo
 from hapsuit.pbd.segment import segment
 from hapsuit.recording import read_messages
-from hapsuit.robot import RobotModel
+from hapsuit.robots.model import RobotModel
 from hapsuit.robots.mujoco_model import GRIPPER, TABLE
 
 

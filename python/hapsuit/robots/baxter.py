@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hapsuit.robot import RobotModel
+from hapsuit.robots.model import RobotModel
 from hapsuit.robots.base import ArmState, RobotBackend, RobotState
 from hapsuit.ros import environment, topics
 from hapsuit.ros.node import EXIT_MASTER_LOST, EXIT_NO_MASTER

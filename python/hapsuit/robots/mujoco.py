@@ -17,7 +17,7 @@ import math
 import mujoco
 import numpy as np
 
-from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD, RobotModel
+from hapsuit.robots.model import BAXTER_NEUTRAL_Q_RAD, RobotModel
 from hapsuit.robots.base import ArmState, RobotBackend, RobotState
 from hapsuit.robots.mujoco_model import ARM_JOINTS, GRIPPER, SIDES, build_model
 

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import mujoco
 
-from hapsuit.robot import BAXTER_FINGERTIP_PAST_GRIPPER_M, assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import BAXTER_FINGERTIP_PAST_GRIPPER_M, assets_dir, baxter_urdf_path, read_urdf
 
 SIDES = ("left", "right")
 ARM_JOINTS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from hapsuit import _core
-from hapsuit.robot import read_urdf, baxter_urdf_path
+from hapsuit.robots.model import read_urdf, baxter_urdf_path
 from hapsuit.robots.base import ArmState, RobotBackend, RobotState
 
 #: The objects the simulator knows.

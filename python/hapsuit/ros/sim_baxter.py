@@ -339,7 +339,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--limits", required=True, help="JSON {joint: [lower, upper, velocity]}, as "
                    "hapsuit.robots.baxter.joint_limits() gives from the URDF")
     p.add_argument("--neutral-q-rad", metavar="JSON", type=json.loads, help="the arms' start (s0, s1, e0, e1, w0, w1, w2) "
-                   "[rad], as hapsuit.robot.BAXTER_NEUTRAL_Q_RAD gives from the core (needed without --world)")
+                   "[rad], as hapsuit.robots.model.BAXTER_NEUTRAL_Q_RAD gives from the core (needed without --world)")
     p.add_argument("--rate", type=float, default=100.0, help="joint and gripper state rate [Hz]")
     p.add_argument("--command-timeout", type=float, default=0.2, help="initial command timeout [s]")
     p.add_argument("--object-pct", type=float, default=None, help="object between the fingers [%%]")

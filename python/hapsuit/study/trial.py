@@ -19,7 +19,7 @@ import numpy as np
 
 from hapsuit import _core
 from hapsuit.dashboard.scene_state import scene_objects
-from hapsuit.robot import BAXTER_FINGERTIP_PAST_GRIPPER_M, assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import BAXTER_FINGERTIP_PAST_GRIPPER_M, assets_dir, baxter_urdf_path, read_urdf
 from hapsuit.robots.mujoco import MujocoRobot
 from hapsuit.robots.mujoco_model import OBJECTS, TABLE
 from hapsuit.study.operator import OperatorModel, Seen

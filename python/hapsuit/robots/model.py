@@ -31,7 +31,7 @@ CLIK_METHODS = ("paper", "damped")
 def assets_dir() -> Path:
     """The product's assets folder (``$HAPSUIT_ASSETS``, else ``assets/`` of the source tree)."""
     env = os.environ.get("HAPSUIT_ASSETS")
-    return Path(env) if env else Path(__file__).resolve().parents[2] / "assets"
+    return Path(env) if env else Path(__file__).resolve().parents[3] / "assets"
 
 
 def baxter_urdf_path() -> Path:
