@@ -39,7 +39,9 @@ impl PyPinchStation {
     #[new]
     #[pyo3(signature = (k_h_n_per_m = CouplingGains::PAPER.k_h_n_per_m, b_h_n_s_per_m = CouplingGains::PAPER.b_h_n_s_per_m,
                         f_max_n = CouplingGains::PAPER.f_max_n, ramp_time_s = HapticParams::DEFAULT_RAMP_TIME_S, period_s = 0.001,
-                        finger_closed_m = 0.01, finger_open_m = 0.09, gripper_closed_m = 0.0, gripper_open_m = 0.1, x_f0_m = 0.09))]
+                        finger_closed_m = FingerGripperMap::DEFAULT.finger_closed_m, finger_open_m = FingerGripperMap::DEFAULT.finger_open_m,
+                        gripper_closed_m = FingerGripperMap::DEFAULT.gripper_closed_m, gripper_open_m = FingerGripperMap::DEFAULT.gripper_open_m,
+                        x_f0_m = FingerGripperMap::DEFAULT.finger_open_m))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         k_h_n_per_m: f64,

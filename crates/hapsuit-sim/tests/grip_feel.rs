@@ -15,7 +15,7 @@ fn squeeze(object: &SimObject) -> (f64, f64, f64) {
     let device = PinchParams::default();
     let port = DevicePort { damping_n_s_per_m: device.damping_n_s_per_m(), period_s: 0.001 };
     let gains = CouplingGains::new(2000.0, 0.3, 10.0, port).unwrap();
-    let map = FingerGripperMap::new(0.01, 0.09, 0.0, 0.1).unwrap();
+    let map = FingerGripperMap::DEFAULT;
     let mut station = PinchStation::new(SimPinch::new(device, 0.09), HapticRenderer::new(HapticParams::new(gains, 0.001, 0.2, map).unwrap()));
     station.device.intent_m = 0.02;
     let mut gripper = SimGripper::new(GripperParams::default());

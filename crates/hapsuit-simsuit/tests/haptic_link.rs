@@ -106,7 +106,7 @@ fn run(method: CouplingMethod, extra_delay_ms: f64, loss: f64, seed: u64) -> Run
     let mut down: Link<Setpoint> = Link { delay_us, loss, queue: VecDeque::new() };
     let mut board = HapticBoard::new(SimBoardClock { offset_us: 0.0, drift_ppm: 0.0 }, SimPinch::new(PinchParams::default(), 0.08));
     let mut gripper = SimGripper::new(GripperParams::default());
-    let map = FingerGripperMap::new(0.01, 0.09, 0.0, 0.1).unwrap();
+    let map = FingerGripperMap::DEFAULT;
     let paper = CouplingGains::PAPER;
     let reflect = ForceReflection::new(ReflectParams::default(), PinchDevice::spec().port(1e-3)).unwrap();
     let mut host = HostCoupling::new(method, map, paper, reflect);

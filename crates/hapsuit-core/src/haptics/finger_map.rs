@@ -13,6 +13,11 @@ pub struct FingerGripperMap {
 }
 
 impl FingerGripperMap {
+    /// The default map, used wherever a run sets none: an index–thumb distance of 1–9 cm (inside
+    /// the pinch device's 0.5–10 cm travel, spec/pinch_device.toml) onto the electric gripper's
+    /// whole 0–10 cm opening.
+    pub const DEFAULT: FingerGripperMap = FingerGripperMap { finger_closed_m: 0.01, finger_open_m: 0.09, gripper_closed_m: 0.0, gripper_open_m: 0.1 };
+
     pub fn new(finger_closed_m: f64, finger_open_m: f64, gripper_closed_m: f64, gripper_open_m: f64) -> Result<Self, HapticsError> {
         require(finger_open_m > finger_closed_m, "finger_open_m", "> finger_closed_m", finger_open_m)?;
         require(gripper_open_m > gripper_closed_m, "gripper_open_m", "> gripper_closed_m", gripper_open_m)?;
@@ -47,5 +52,7 @@ mod tests {
         assert_eq!(m.finger_to_gripper(0.2), m.finger_to_gripper(0.09));
         assert!((m.gripper_to_finger(m.finger_to_gripper(0.037)) - 0.037).abs() < 1e-15);
         assert!(FingerGripperMap::new(0.09, 0.01, 0.0, 0.1).is_err());
+        let d = FingerGripperMap::DEFAULT;
+        assert_eq!(FingerGripperMap::new(d.finger_closed_m, d.finger_open_m, d.gripper_closed_m, d.gripper_open_m).unwrap(), d, "the default passes the checks");
     }
 }

@@ -90,7 +90,7 @@ mod tests {
 
     fn host(method: CouplingMethod) -> HostCoupling {
         let port = DevicePort { damping_n_s_per_m: 5.0, period_s: 0.001 };
-        let map = FingerGripperMap::new(0.01, 0.09, 0.0, 0.1).unwrap();
+        let map = FingerGripperMap::DEFAULT;
         let paper = CouplingGains::PAPER;
         HostCoupling::new(method, map, paper, ForceReflection::new(ReflectParams::default(), port).unwrap())
     }

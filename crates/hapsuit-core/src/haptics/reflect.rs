@@ -240,7 +240,7 @@ mod tests {
     const PORT: DevicePort = DevicePort { damping_n_s_per_m: 5.0, period_s: 0.001 };
 
     fn map() -> FingerGripperMap {
-        FingerGripperMap::new(0.01, 0.09, 0.0, 0.1).unwrap()
+        FingerGripperMap::DEFAULT
     }
 
     fn heard(x_f_m: f64, force_n: f64) -> FingerHeard {

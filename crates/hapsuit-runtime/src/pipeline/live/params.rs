@@ -2,7 +2,7 @@
 //! ([`TickView`], [`PinchView`]).
 
 use hapsuit_core::arm::ArmModel;
-use hapsuit_core::haptics::{CouplingMethod, FingerGripperMap, HapticsError, ReflectParams};
+use hapsuit_core::haptics::{CouplingGains, CouplingMethod, FingerGripperMap, HapticsError, ReflectParams};
 use hapsuit_core::orientation::{Method, OrientationError, Params};
 use hapsuit_core::robot::RobotError;
 
@@ -32,7 +32,8 @@ pub struct PipelineParams {
     pub haptic_method: CouplingMethod,
     /// Settings of the force reflection.
     pub reflect: ReflectParams,
-    /// Gains of eq. (17)'s coupling sent in each set-point (`haptic_method` paper).
+    /// Gains of eq. (17)'s coupling sent in each set-point (`haptic_method` paper), as the
+    /// set-point carries them (f32); default [`CouplingGains::PAPER`].
     pub coupling_stiffness_n_per_m: f32,
     pub coupling_damping_n_s_per_m: f32,
     pub coupling_force_max_n: f32,
@@ -50,12 +51,12 @@ impl PipelineParams {
             human,
             table_z_m,
             engage_after_calibration: false,
-            finger_map: FingerGripperMap::new(0.01, 0.09, 0.0, 0.1).expect("valid default map"),
+            finger_map: FingerGripperMap::DEFAULT,
             haptic_method: CouplingMethod::Reflect,
             reflect: ReflectParams::default(),
-            coupling_stiffness_n_per_m: 2000.0,
-            coupling_damping_n_s_per_m: 0.3,
-            coupling_force_max_n: 10.0,
+            coupling_stiffness_n_per_m: CouplingGains::PAPER.k_h_n_per_m as f32,
+            coupling_damping_n_s_per_m: CouplingGains::PAPER.b_h_n_s_per_m as f32,
+            coupling_force_max_n: CouplingGains::PAPER.f_max_n as f32,
         }
     }
 }
