@@ -34,7 +34,7 @@ from hapsuit.live_out.foxglove import FoxgloveLive, channel_types
 from hapsuit.live_out.lsl import STREAMS, LslOutlets
 from hapsuit.live_out.publisher import SnapshotPublisher
 from hapsuit.recording import read_messages
-from hapsuit.robot import RobotModel, assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import RobotModel, assets_dir, baxter_urdf_path, read_urdf
 
 KEY = bytes(range(32))
 SEGMENTS = ("torso", "left_upperarm", "left_forearm", "left_hand", "right_upperarm", "right_forearm", "right_hand")
@@ -156,7 +156,7 @@ def live(tmp_path_factory) -> dict:
         while not finished.wait(0.1):
             s = pipe.snapshot()
             if not loaded.is_set():
-                if s["calibration"]["phase"] == "warm_up" and all(x["q_earth_sensor"] is not None for x in s["sensors"]):
+                if s["calibration"]["stage"] == "warm_up" and all(x["q_earth_sensor"] is not None for x in s["sensors"]):
                     assert pipe.command({"type": "command", "name": "load_calibration", "calibration": calibration})["ok"]
                     loaded.set()
             elif s["hold"] == "press the clutch to resume":

@@ -16,7 +16,7 @@ import numpy as np
 from ros_harness import backend_for, fields, ros, wait_until  # noqa: F401 - ros is a fixture
 
 from hapsuit import _core
-from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
+from hapsuit.robots.model import assets_dir, baxter_urdf_path, read_urdf
 from hapsuit.ros import topics
 from hapsuit.ros.live import LiveBridge
 
@@ -60,7 +60,7 @@ def test_suit_drives_the_simulated_baxter_over_ros(ros, tmp_path):
                             "/hapsuit/right/hand_target", "/hapsuit/right_pinch/joint_states")}
                     time.sleep(0.05)
                 calibration = pipe.snapshot()["calibration"]
-                assert calibration["phase"] == "done", calibration
+                assert calibration["stage"] == "done", calibration
                 # the suit's data has stopped: the pipeline holds and the arm stays where it is
                 wait_until(lambda: (pipe.snapshot()["hold"] or "").startswith("no fresh data"), 5,
                            "the pipeline to hold on stale data")
