@@ -2,9 +2,9 @@
 end-effector mapping, CLIK and the dual-arm safety filter to the robot at 100 Hz, and the pinch
 devices' 1 kHz haptic loop between the operator's fingers and the grippers.
 
-Every algorithm is the Rust core's, and the robot's tick is the live pipeline's own step
-(``_core.Teleop``, hapsuit-runtime's ``pipeline::teleop``); this module only sequences them over
-time.
+The ticks are the Rust core's (``_core.teleop_offline``: hapsuit-simsuit's ``offline::run``, each
+tick the live pipeline's own teleoperation step, hapsuit-runtime's ``pipeline::teleop``); this
+module resamples the session at the robot's ticks and plots what the run logged.
 """
 
 from __future__ import annotations
@@ -17,15 +17,6 @@ from hapsuit import _core
 from hapsuit.robot import baxter_urdf_path, read_urdf
 from hapsuit.robots.sim import SimRobot
 from hapsuit.processed_session import ProcessedSession
-
-ROBOT_RATE_HZ = 100.0
-HAPTIC_TICKS_PER_ROBOT_TICK = 10  # 1 kHz
-# The damped CLIK's null-space pull toward mid-range, per iteration. Stronger than the core's
-# default: an operator's long session drifts the arm's self-motion toward joint limits, where the
-# solver otherwise makes detours (on a simulated circle session, right arm: 202 mm RMS at 0.05,
-# 42 mm at 0.5).
-TELEOP_POSTURE_GAIN = 0.5
-
 
 #: The coupling's defaults, the paper's gains (the core's ``CouplingGains::PAPER``) and ramp.
 HAPTIC_DEFAULTS = dict(_core.HAPTIC_DEFAULTS)
@@ -83,55 +74,31 @@ def run_teleop(session: ProcessedSession, robot: SimRobot, method: str = "damped
     t1 = min(int(session.arms[s].t_us[-1]) for s in sides)
     if session.task_us:
         t0, t1 = max(t0, session.task_us[0]), min(t1, session.task_us[1])
-    dt = 1.0 / ROBOT_RATE_HZ
-    ticks_us = np.arange(t0, t1 + 1, int(round(dt * 1e6)), dtype=np.int64)
+    period_us = int(round(1e6 / _core.OFFLINE_TELEOP_RATE_HZ))
+    ticks_us = np.arange(t0, t1 + 1, period_us, dtype=np.int64)
     if len(ticks_us) < 2:
         raise ValueError(f"{session.folder}: arms.csv covers too short a time to teleoperate ({t0}..{t1} µs)")
 
-    # Wrist and joint angles at the robot's ticks (angles unwrapped before interpolation).
-    wrist = {s: _interp_q(ticks_us, session.arms[s].t_us, session.arms[s].wrist_m) for s in sides}
-    q_h = {s: _interp_q(ticks_us, session.arms[s].t_us, np.unwrap(session.arms[s].q_rad, axis=0)) for s in sides}
-    pinch = {s: np.interp(ticks_us, *session.pinch[s]) for s in sides if s in session.pinch}
-
-    lengths = (subj.upperarm_length_m, subj.forearm_length_m, subj.hand_length_m)
-    # The live pipeline's teleoperation step (mapping, CLIK, dual-arm safety), one tick at a time.
-    teleop = _core.Teleop(read_urdf(baxter_urdf_path()), *lengths, robot.table_z_m, dt, method=method,
-                          posture_gain=TELEOP_POSTURE_GAIN, scale=scale)
-    stations = {s: _core.PinchStation(k_h_n_per_m=haptics.k_h_n_per_m, b_h_n_s_per_m=haptics.b_h_n_s_per_m,
-                                      f_max_n=haptics.f_max_n, ramp_time_s=haptics.ramp_time_s,
-                                      x_f0_m=float(pinch[s][0])) for s in pinch}
-    logs = {s: ArmLog() for s in sides}
-
-    for k, t_us in enumerate(ticks_us):
-        hands = {s: _core.hand_pose_shoulder_torso(*lengths, wrist[s][k].tolist(), q_h[s][k].tolist()) for s in sides}
-        if k == 0:
-            state = robot.read_state()
-            for s in sides:
-                teleop.engage(s, hands[s], state.arms[s].q_rad)
-        teleop.tick(hands.get("left"), hands.get("right"), dt)
-        for s in sides:
-            logs[s].t_s.append((t_us - t0) * 1e-6)
-            logs[s].target_m.append(teleop.target(s)[:3, 3].copy())
-            robot.command_joints(s, teleop.q_cmd(s))
-        for s, station in stations.items():
-            station.intent_m = float(pinch[s][k])
-            state = robot.read_state().arms[s]
-            out = station.run(HAPTIC_TICKS_PER_ROBOT_TICK, state.gripper_opening_m, robot.gripper_rate_m_s(s))
-            robot.command_gripper(s, out["gripper_reference_m"])
-            logs[s].finger_force_n.append(out["force_n"])
-        robot.advance(dt)
-        state = robot.read_state()
-        for s in sides:
-            logs[s].tip_m.append(robot.fingertip_pose(s)[:3, 3].copy())
-            logs[s].grip_force_n.append(state.arms[s].gripper_force_n)
-        if progress:
-            progress(k + 1, len(ticks_us))
-    # The session's data has stopped: the arms hold where they are.
-    robot.hold()
-    for s, log in logs.items():
-        c = teleop.counters(s)
-        log.limit_hits, log.bounded, log.rate_limited = c["limits_hit"], c["bounded"], c["rate_limited"]
-    return TeleopResult(method, logs, teleop.safety_shortened, robot.clamped_commands, robot.objects())
+    # Wrist and joint angles at the robot's ticks (angles unwrapped before interpolation), and the
+    # finger distance the operator intends where pinch.csv has the side.
+    arms = {}
+    for s in sides:
+        track = session.arms[s]
+        pinch = np.interp(ticks_us, *session.pinch[s]) if s in session.pinch else None
+        arms[s] = (_interp_q(ticks_us, track.t_us, track.wrist_m),
+                   _interp_q(ticks_us, track.t_us, np.unwrap(track.q_rad, axis=0)), pinch)
+    run = _core.teleop_offline(robot.core, read_urdf(baxter_urdf_path()), subj.upperarm_length_m,
+                               subj.forearm_length_m, subj.hand_length_m, arms, len(ticks_us),
+                               haptics.k_h_n_per_m, haptics.b_h_n_s_per_m, haptics.f_max_n, haptics.ramp_time_s,
+                               method=method, scale=scale, progress=progress)
+    robot.clamped_commands += run["clamped_commands"]
+    t_s = ((ticks_us - t0) * 1e-6).tolist()
+    logs = {}
+    for s, a in run["arms"].items():
+        logs[s] = ArmLog(t_s=list(t_s), target_m=list(a["target_m"]), tip_m=list(a["tip_m"]),
+                         finger_force_n=a["finger_force_n"].tolist(), grip_force_n=a["grip_force_n"].tolist(),
+                         limit_hits=a["limit_hits"], bounded=a["bounded"], rate_limited=a["rate_limited"])
+    return TeleopResult(method, logs, run["safety_shortened"], robot.clamped_commands, robot.objects())
 
 
 def plot_tracking(result: TeleopResult, path) -> None:

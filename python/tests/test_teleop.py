@@ -128,30 +128,3 @@ def test_sim_backend_holds_and_clamps():
     assert robot.read_state().t_us == 700_000
     with pytest.raises(ValueError, match="unknown object 'anvil'"):
         robot.add_object("anvil", 0.5, 0.0)
-
-
-def test_the_pipeline_step_holds_still_and_maps_at_scale():
-    """``_core.Teleop`` (the live pipeline's step the offline loop runs): a hand that stays where it
-    was engaged keeps the paper's CLIK exactly at the measured joints (zero pose error, zero step),
-    and a hand moved by d moves the target by scale·d."""
-    q0 = np.array(_core.BAXTER_NEUTRAL_Q_RAD)
-    hand = np.array(_core.hand_pose_shoulder_torso(*LENGTHS, [0.05, 0.1, -0.4], [0.1, 0.0, 0.8, 0.5, 0.0, 0.0, 0.0]))
-    for scale in (0.5, 1.5):
-        t = _core.Teleop(open_urdf(), *LENGTHS, -0.25, 0.01, method="paper", scale=scale)
-        t.engage("left", hand, q0)
-        assert t.engaged("left") and not t.engaged("right")
-        assert t.tick(hand, None, 0.01) is False
-        np.testing.assert_allclose(t.q_cmd("left"), q0, atol=1e-9)
-        tip0 = t.target("left")
-        assert t.target("right") is None
-        moved = hand.copy()
-        moved[:3, 3] += [0.004, -0.002, 0.003]
-        t.tick(moved, None, 0.01)
-        np.testing.assert_allclose(t.target("left")[:3, 3] - tip0[:3, 3], scale * np.array([0.004, -0.002, 0.003]), atol=1e-12)
-        assert t.counters("left") == {"limits_hit": 0, "bounded": 0, "rate_limited": 0}
-        # The right arm, never engaged, keeps its first command.
-        np.testing.assert_allclose(t.q_cmd("right"), q0)
-    with pytest.raises(ValueError, match="unknown CLIK method 'svd'"):
-        _core.Teleop(open_urdf(), *LENGTHS, -0.25, 0.01, method="svd")
-    with pytest.raises(ValueError, match="side must be 'left' or 'right'"):
-        t.engage("middle", hand, q0)

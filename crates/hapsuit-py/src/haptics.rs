@@ -28,6 +28,26 @@ fn check_passivity(k_h_n_per_m: f64, b_h_n_s_per_m: f64, device_damping_n_s_per_
     CouplingGains::new(k_h_n_per_m, b_h_n_s_per_m, f64::MAX, port).map(|_| ()).map_err(value_error)
 }
 
+/// The simulated pinch device's loop period [s] (1 kHz) unless told.
+pub(crate) const STATION_PERIOD_S: f64 = 0.001;
+/// Its finger→gripper map unless told: finger closed, open; gripper closed, open [m].
+pub(crate) const STATION_MAP_M: [f64; 4] = [0.01, 0.09, 0.0, 0.1];
+
+/// A simulated pinch device of spec/pinch_device.toml with its loop: the coupling's `gains`
+/// (K_h [N/m], B_h [N·s/m], F_max [N], the latter capped at the motor's largest), refused unless
+/// passive on the device at `period_s`; the finger→gripper map `map_m` (finger closed, open,
+/// gripper closed, open [m]); the finger starting at `x_f0_m`.
+pub(crate) fn pinch_station(gains: [f64; 3], ramp_time_s: f64, period_s: f64, map_m: [f64; 4], x_f0_m: f64) -> PyResult<PinchStation> {
+    let [k_h_n_per_m, b_h_n_s_per_m, f_max_n] = gains;
+    let device = PinchParams::default();
+    let port = DevicePort { damping_n_s_per_m: device.damping_n_s_per_m(), period_s };
+    let f_max = f_max_n.min(device.max_force_n());
+    let gains = CouplingGains::new(k_h_n_per_m, b_h_n_s_per_m, f_max, port).map_err(value_error)?;
+    let map = FingerGripperMap::new(map_m[0], map_m[1], map_m[2], map_m[3]).map_err(value_error)?;
+    let params = HapticParams::new(gains, period_s, ramp_time_s, map).map_err(value_error)?;
+    Ok(PinchStation::new(SimPinch::new(device, x_f0_m), HapticRenderer::new(params)))
+}
+
 /// A simulated pinch device (300:1 micromotor, encoder, squeezing finger) with its haptic loop.
 #[pyclass(name = "PinchStation", module = "hapsuit._core")]
 pub struct PyPinchStation {
@@ -38,8 +58,9 @@ pub struct PyPinchStation {
 impl PyPinchStation {
     #[new]
     #[pyo3(signature = (k_h_n_per_m = CouplingGains::PAPER.k_h_n_per_m, b_h_n_s_per_m = CouplingGains::PAPER.b_h_n_s_per_m,
-                        f_max_n = CouplingGains::PAPER.f_max_n, ramp_time_s = HapticParams::DEFAULT_RAMP_TIME_S, period_s = 0.001,
-                        finger_closed_m = 0.01, finger_open_m = 0.09, gripper_closed_m = 0.0, gripper_open_m = 0.1, x_f0_m = 0.09))]
+                        f_max_n = CouplingGains::PAPER.f_max_n, ramp_time_s = HapticParams::DEFAULT_RAMP_TIME_S, period_s = STATION_PERIOD_S,
+                        finger_closed_m = STATION_MAP_M[0], finger_open_m = STATION_MAP_M[1], gripper_closed_m = STATION_MAP_M[2],
+                        gripper_open_m = STATION_MAP_M[3], x_f0_m = STATION_MAP_M[1]))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         k_h_n_per_m: f64,
@@ -53,13 +74,7 @@ impl PyPinchStation {
         gripper_open_m: f64,
         x_f0_m: f64,
     ) -> PyResult<Self> {
-        let device = PinchParams::default();
-        let port = DevicePort { damping_n_s_per_m: device.damping_n_s_per_m(), period_s };
-        let f_max = f_max_n.min(device.max_force_n());
-        let gains = CouplingGains::new(k_h_n_per_m, b_h_n_s_per_m, f_max, port).map_err(value_error)?;
-        let map = FingerGripperMap::new(finger_closed_m, finger_open_m, gripper_closed_m, gripper_open_m).map_err(value_error)?;
-        let params = HapticParams::new(gains, period_s, ramp_time_s, map).map_err(value_error)?;
-        Ok(Self { station: PinchStation::new(SimPinch::new(device, x_f0_m), HapticRenderer::new(params)) })
+        Ok(Self { station: pinch_station([k_h_n_per_m, b_h_n_s_per_m, f_max_n], ramp_time_s, period_s, [finger_closed_m, finger_open_m, gripper_closed_m, gripper_open_m], x_f0_m)? })
     }
 
     /// The finger distance the operator is trying to hold [m].

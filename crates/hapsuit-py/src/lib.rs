@@ -16,6 +16,7 @@ mod sim_imu;
 
 // --- robot kinematics, teleoperation and haptics ---
 mod haptics;
+mod offline;
 mod robot;
 mod sim_robot;
 mod teleop;
@@ -46,6 +47,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- robot kinematics, teleoperation and haptics ---
     robot::register(m)?;
     teleop::register(m)?;
+    offline::register(m)?;
     haptics::register(m)?;
     sim_robot::register(m)?;
 

@@ -18,7 +18,7 @@ use crate::robot::{joints_from_py, pose_to_py};
 
 #[pyclass(name = "SimBaxter", module = "hapsuit._core")]
 pub struct PySimBaxter {
-    sim: SimBaxter,
+    pub(crate) sim: SimBaxter,
 }
 
 impl PySimBaxter {

@@ -1,7 +1,7 @@
 //! `hapsuit._core` teleoperation bindings: the operator's hand pose from the SPEC arm model, the
 //! per-arm end-effector mapping with its clutch, the dual-arm safety filter, and the live
-//! pipeline's whole teleoperation tick (`Teleop`: mapping, CLIK and safety for both arms), which
-//! the offline `hapsuit teleop` loop steps so that both paths share one implementation.
+//! pipeline's whole teleoperation step (`hapsuit_runtime::pipeline::teleop::Teleop`: mapping, CLIK
+//! and safety for both arms) as the offline loop builds it (`build_teleop`, `offline.rs`).
 
 use hapsuit_core::arm::{ArmModel, Side};
 use hapsuit_core::mapping::{hand_pose_torso, ArmMapper, DualArmSafety, MappingParams, SafetyParams, SafetyWorkspace};
@@ -20,7 +20,7 @@ use crate::errors::value_error;
 use crate::robot::{joints_from_py, pose_from_py, pose_to_py, PyRobotModel};
 
 /// An arm model of the operator; the shoulder width does not enter shoulder-relative poses.
-fn human(upperarm_length_m: f64, forearm_length_m: f64, hand_length_m: f64) -> PyResult<ArmModel> {
+pub(crate) fn human(upperarm_length_m: f64, forearm_length_m: f64, hand_length_m: f64) -> PyResult<ArmModel> {
     for (name, v) in [("upperarm_length_m", upperarm_length_m), ("forearm_length_m", forearm_length_m), ("hand_length_m", hand_length_m)] {
         if !(v > 0.0 && v.is_finite()) {
             return Err(PyValueError::new_err(format!("{name} must be positive, got {v}")));
@@ -207,116 +207,33 @@ impl PyDualArmSafety {
     }
 }
 
-/// Baxter's two arms teleoperated tick by tick: the live pipeline's step
-/// (`hapsuit_runtime::pipeline::teleop::Teleop`), each engaged arm's hand pose through the
-/// mapping and CLIK from its last command, then both arms through the dual-arm safety filter.
-#[pyclass(name = "Teleop", module = "hapsuit._core")]
-pub struct PyTeleop {
-    teleop: Teleop,
-}
-
-fn arm_index(side: &str) -> PyResult<usize> {
-    baxter::SIDES.iter().position(|s| *s == side).ok_or_else(|| PyValueError::new_err(format!("side must be 'left' or 'right', got {side:?}")))
-}
-
-#[pymethods]
-impl PyTeleop {
-    /// The operator's lengths [m], the table's height in the base frame [m], the control period
-    /// `dt_s`; `method` "damped" (default) or "paper" (eq. 18); `posture_gain` the damped CLIK's
-    /// null-space pull (default the core's); `scale` robot metres per operator metre (default: the
-    /// robot's reach over the operator's).
-    #[new]
-    #[pyo3(signature = (urdf_text, upperarm_length_m, forearm_length_m, hand_length_m, table_z_m, dt_s, method = "damped", posture_gain = None, scale = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        urdf_text: &str,
-        upperarm_length_m: f64,
-        forearm_length_m: f64,
-        hand_length_m: f64,
-        table_z_m: f64,
-        dt_s: f64,
-        method: &str,
-        posture_gain: Option<f64>,
-        scale: Option<f64>,
-    ) -> PyResult<Self> {
-        let arm = human(upperarm_length_m, forearm_length_m, hand_length_m)?;
-        if !(dt_s > 0.0 && dt_s.is_finite()) {
-            return Err(PyValueError::new_err(format!("dt_s must be positive and finite, got {dt_s}")));
+/// The live pipeline's teleoperation step for Baxter, mapped from an operator of `lengths_m`
+/// (upper arm, forearm, hand), with `method` ("damped" or "paper"), the damped CLIK's
+/// `posture_gain` and the mapping's `scale` when given (else the core's defaults).
+pub(crate) fn build_teleop(urdf_text: &str, lengths_m: [f64; 3], table_z_m: f64, dt_s: f64, method: &str, posture_gain: Option<f64>, scale: Option<f64>) -> PyResult<Teleop> {
+    let arm = human(lengths_m[0], lengths_m[1], lengths_m[2])?;
+    if !(dt_s > 0.0 && dt_s.is_finite()) {
+        return Err(PyValueError::new_err(format!("dt_s must be positive and finite, got {dt_s}")));
+    }
+    let method = match method {
+        "damped" => ClikMethod::Damped,
+        "paper" => ClikMethod::Paper,
+        other => return Err(PyValueError::new_err(format!("unknown CLIK method '{other}': expected 'paper' or 'damped'"))),
+    };
+    let mut teleop = Teleop::baxter(urdf_text, &[arm, arm], table_z_m, dt_s).map_err(value_error)?;
+    for a in &mut teleop.arms {
+        a.method = method;
+        if let Some(g) = posture_gain {
+            a.clik.posture_gain = g;
         }
-        let method = match method {
-            "damped" => ClikMethod::Damped,
-            "paper" => ClikMethod::Paper,
-            other => return Err(PyValueError::new_err(format!("unknown CLIK method '{other}': expected 'paper' or 'damped'"))),
-        };
-        let mut teleop = Teleop::baxter(urdf_text, &[arm, arm], table_z_m, dt_s).map_err(value_error)?;
-        for a in &mut teleop.arms {
-            a.method = method;
-            if let Some(g) = posture_gain {
-                a.clik.posture_gain = g;
+        if let Some(v) = scale {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(PyValueError::new_err(format!("scale must be positive, got {v}")));
             }
-            if let Some(v) = scale {
-                if !(v > 0.0 && v.is_finite()) {
-                    return Err(PyValueError::new_err(format!("scale must be positive, got {v}")));
-                }
-                a.mapper.params.scale = v;
-            }
+            a.mapper.params.scale = v;
         }
-        Ok(Self { teleop })
     }
-
-    /// The clutch engages `side`: the hand pose (4×4, shoulder-relative, torso frame) maps onto the
-    /// fingertip at the measured joints `q_measured_rad`, which become the command CLIK starts from.
-    fn engage(&mut self, side: &str, hand: PyReadonlyArray2<'_, f64>, q_measured_rad: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
-        let k = arm_index(side)?;
-        let q = joints_from_py(&self.teleop.arms[k].model, &q_measured_rad, "q_measured_rad")?;
-        self.teleop.engage(k, &pose_from_py(&hand, "hand")?, &q).map_err(value_error)
-    }
-
-    fn engaged(&self, side: &str) -> PyResult<bool> {
-        Ok(self.teleop.engaged(arm_index(side)?))
-    }
-
-    /// One tick: each arm's hand pose (4×4, or None: that arm keeps its command). Returns whether
-    /// the safety filter shortened the step; the commands are in `q_cmd(side)`.
-    #[pyo3(signature = (hand_left, hand_right, dt_s))]
-    fn tick(&mut self, hand_left: Option<PyReadonlyArray2<'_, f64>>, hand_right: Option<PyReadonlyArray2<'_, f64>>, dt_s: f64) -> PyResult<bool> {
-        if !(dt_s > 0.0 && dt_s.is_finite()) {
-            return Err(PyValueError::new_err(format!("dt_s must be positive and finite, got {dt_s}")));
-        }
-        let hands = [
-            hand_left.map(|h| pose_from_py(&h, "hand_left")).transpose()?,
-            hand_right.map(|h| pose_from_py(&h, "hand_right")).transpose()?,
-        ];
-        // Offline: nothing is timed.
-        let times = self.teleop.tick(&hands, dt_s, || 0).map_err(value_error)?;
-        Ok(times.shortened)
-    }
-
-    /// The arm's newest joint command [rad].
-    fn q_cmd<'py>(&self, py: Python<'py>, side: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(PyArray1::from_slice(py, &self.teleop.arms[arm_index(side)?].q_cmd_rad))
-    }
-
-    /// The arm's newest mapped target (4×4, base frame), None before its first engaged tick.
-    fn target<'py>(&self, py: Python<'py>, side: &str) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
-        Ok(self.teleop.arms[arm_index(side)?].target_base.map(|t| pose_to_py(py, &t)))
-    }
-
-    /// The arm's counts so far: {"limits_hit", "bounded", "rate_limited"} (ticks).
-    fn counters<'py>(&self, py: Python<'py>, side: &str) -> PyResult<Bound<'py, PyDict>> {
-        let a = &self.teleop.arms[arm_index(side)?];
-        let d = PyDict::new(py);
-        d.set_item("limits_hit", a.limit_hits)?;
-        d.set_item("bounded", a.bounded)?;
-        d.set_item("rate_limited", a.rate_limited)?;
-        Ok(d)
-    }
-
-    /// Ticks the safety filter shortened.
-    #[getter]
-    fn safety_shortened(&self) -> u64 {
-        self.teleop.safety_shortened
-    }
+    Ok(teleop)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -325,7 +242,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(session_subject_and_task, m)?)?;
     m.add_class::<PyArmMapper>()?;
     m.add_class::<PyDualArmSafety>()?;
-    m.add_class::<PyTeleop>()?;
     m.add("BAXTER_NEUTRAL_Q_RAD", baxter::NEUTRAL_Q_RAD.to_vec())?;
     m.add("BAXTER_FINGERTIP_PAST_GRIPPER_M", baxter::FINGERTIP_PAST_GRIPPER_M)?;
     Ok(())

@@ -3,13 +3,15 @@
 //! wire protocol: IMU boards, haptic boards running the coupling loop against the set-points they
 //! receive, each on its own clock and socket, through an impaired network. For tests, [`stepped`]
 //! plays the subject straight into an in-process pipeline on a stepped clock; [`sim_backend`] is the
-//! simulated Baxter behind the runtime's robot back-end trait (`hapsuit run --robot sim`).
+//! simulated Baxter behind the runtime's robot back-end trait (`hapsuit run --robot sim`); [`offline`]
+//! drives it from a processed session through the live pipeline's teleoperation step (`hapsuit teleop`).
 
 pub mod hand_ik;
 pub mod pick_place;
 pub mod scene;
 pub mod haptic_board;
 pub mod imu_board;
+pub mod offline;
 pub mod run;
 pub mod sight;
 pub mod sim_backend;

@@ -79,6 +79,12 @@ class SimRobot(RobotBackend):
         self._t_us = int(round(self._sim.t_s * 1e6))
 
     @property
+    def core(self):
+        """The core's simulated Baxter (``_core.SimBaxter``) behind this, for the core's loops that
+        step it (``_core.teleop_offline``)."""
+        return self._sim
+
+    @property
     def table_z_m(self) -> float:
         return self._sim.table_z_m
 
