@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hapsuit import _core
 from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD
 from hapsuit.robots.baxter import joint_limits
 from hapsuit.ros import environment
@@ -97,7 +98,8 @@ class Ros:
     def start_sim(self, *args: str) -> subprocess.Popen:
         proc = subprocess.Popen(
             [ROS_PY, "-m", "hapsuit_ros.sim_baxter", "--limits", json.dumps(joint_limits()),
-             "--neutral-q-rad", json.dumps(BAXTER_NEUTRAL_Q_RAD.tolist()), *args], env=self.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+             "--neutral-q-rad", json.dumps(BAXTER_NEUTRAL_Q_RAD.tolist()), "--gripper", json.dumps(_core.SIM_GRIPPER_PARAMS),
+             *args], env=self.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         line = proc.stdout.readline()
         assert line.startswith("sim_baxter: up"), f"the simulated Baxter did not start: {line}"
         self.procs.append(proc)

@@ -22,7 +22,7 @@ HOLDING_N = 8.0
 def test_a_skill_runs_on_baxter_and_holds_with_the_demonstrated_force(ros, tmp_path, monkeypatch):  # noqa: F811
     monkeypatch.setenv("ROS_HOME", str(ros.home))
     monkeypatch.setenv("ROS_LOG_DIR", str(ros.home / "log"))
-    ros.start_sim("--object-pct", f"{OBJECT_PCT:g}")
+    ros.start_sim("--object-pct", f"{OBJECT_PCT:g}", "--object-stiffness", "200000")  # rigid as a glass
     stroke = topics.GRIPPER_STROKE_M  # Baxter's grip, not MuJoCo's: closed 0, open the stroke
     skill = replace(small_skill(), close_command_m=0.0, open_command_m=stroke,
                     held_opening_m=OBJECT_PCT / 100 * stroke, holding_force_n=HOLDING_N)

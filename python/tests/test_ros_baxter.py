@@ -10,16 +10,22 @@ import numpy as np
 import pytest
 from ros_harness import backend_for, drive, drive_until_moved, echo_rate_hz, ros, wait_until  # noqa: F401 - ros is a fixture
 
+from hapsuit import _core
 from hapsuit.robot import BAXTER_NEUTRAL_Q_RAD
 from hapsuit.ros import topics
 
 TARGET = np.array([0.3, -0.4, 0.1, 1.0, 0.2, 1.0, 0.1])
 NEUTRAL = BAXTER_NEUTRAL_Q_RAD.copy()  # where the node starts (the harness gives it the core's)
 S0_LIMIT, E1_LOWER = 1.70167993878, -0.05
+# The node's object: 40 % of its gripper's stroke wide, rigid as a glass (200 kN/m).
+OBJECT = ("--object-pct", "40", "--object-stiffness", "200000")
+OBJECT_STIFFNESS_N_PER_M = 200_000.0
+# The simulated gripper reports its force in steps of 1 % of its largest (0.35 N).
+FORCE_STEP_N = 0.01 * _core.SIM_GRIPPER_PARAMS["max_force_n"]
 
 
 def test_arm_follows_commands_and_gripper_closes_on_object(ros):
-    ros.start_sim("--object-pct", "40")
+    ros.start_sim(*OBJECT)
     with backend_for(ros, speed_ratio=1.0) as robot:
         assert robot.sides() == ["left", "right"]
         assert robot.joint_names("left") == [f"left_{j}" for j in topics.JOINTS]
@@ -29,12 +35,15 @@ def test_arm_follows_commands_and_gripper_closes_on_object(ros):
         state = robot.read_state()
         np.testing.assert_allclose(state.arms["left"].q_rad, TARGET, atol=1e-6)
         np.testing.assert_allclose(state.arms["right"].q_rad, NEUTRAL, atol=1e-9)
-        # The object sits at 40 % of the stroke: the fingers stop there and squeeze it.
+        # The object is 40 % of the stroke wide: the fingers stop on it and squeeze it, pressing it
+        # in by the force over its stiffness (in the node's stroke, then the back end's scale).
         left = state.arms["left"]
-        assert left.gripper_opening_m == pytest.approx(0.4 * robot.gripper_stroke_m, abs=1e-6)
+        node_stroke_m = _core.SIM_GRIPPER_PARAMS["max_opening_m"]
+        pressed = left.gripper_force_n / OBJECT_STIFFNESS_N_PER_M / node_stroke_m
+        assert left.gripper_opening_m == pytest.approx((0.4 - pressed) * robot.gripper_stroke_m, abs=1e-6)
         assert left.gripper_force_n > 0.5 * robot.gripper_max_force_n
         assert robot.raw_state()["published"]["right"] == 0  # an arm never commanded is left alone
-        drive(robot, "left", TARGET, 0.5, opening_m=robot.gripper_stroke_m)
+        drive(robot, "left", TARGET, 1.0, opening_m=robot.gripper_stroke_m)  # 60 % at 100 %/s, then still
         opened = robot.read_state().arms["left"]
         assert opened.gripper_opening_m == pytest.approx(robot.gripper_stroke_m)
         assert opened.gripper_force_n == 0.0
@@ -44,7 +53,7 @@ def test_the_holding_force_configures_the_grippers_moving_and_holding_force(ros)
     """command_gripper_holding reaches the gripper as a "configure" of its moving and holding
     force (% of gripper_max_force_n) before the "go": the simulated gripper squeezes the object
     at 40 % with that force, not with its largest; a new holding force is configured anew."""
-    ros.start_sim("--object-pct", "40")
+    ros.start_sim(*OBJECT)
     with backend_for(ros, speed_ratio=1.0) as robot:
         def squeeze(holding_n: float, seconds: float = 1.0) -> float:
             t_end = time.monotonic() + seconds
@@ -54,8 +63,8 @@ def test_the_holding_force_configures_the_grippers_moving_and_holding_force(ros)
                 time.sleep(0.01)
             return robot.read_state().arms["left"].gripper_force_n
 
-        assert squeeze(7.0, 1.5) == pytest.approx(7.0, abs=0.05)  # 20 % of 35 N
-        assert squeeze(12.0) == pytest.approx(12.0, abs=0.05)
+        assert squeeze(7.0, 1.5) == pytest.approx(7.0, abs=1e-9)  # 20 % of 35 N, 20 of its steps
+        assert squeeze(12.0) == pytest.approx(12.0, abs=FORCE_STEP_N / 2 + 0.01)
         assert squeeze(float("inf")) == pytest.approx(robot.gripper_max_force_n)
         with pytest.raises(ValueError, match="holding force"):
             robot.command_gripper_holding("left", 0.0, float("nan"))

@@ -191,6 +191,9 @@ fn sim_baxter_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SIM_BAXTER_DEFAULTS", sim_baxter_defaults(m.py())?)?;
+    // The simulated gripper's constants, field for field: what the simulated Baxter ROS node's
+    // stdlib copy of the gripper is given (`hapsuit.ros.gripper_percent`).
+    m.add("SIM_GRIPPER_PARAMS", to_py(m.py(), &GripperParams::default())?)?;
     m.add_class::<PySimBaxter>()?;
     m.add_function(wrap_pyfunction!(pick_and_place_succeeded, m)?)?;
     Ok(())

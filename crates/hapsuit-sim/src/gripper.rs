@@ -10,8 +10,8 @@
 //! force is kept apart ([`SimGripper::contact_force_n`]): the simulator's truth, never the
 //! controller's input.
 
-/// The gripper's constants.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The gripper's constants (serialised field for field: `hapsuit._core.SIM_GRIPPER_PARAMS`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct GripperParams {
     /// Opening range [m] between the fingertips.
     pub min_opening_m: f64,

@@ -1,73 +1,66 @@
 //! Baxter's electric gripper as its ROS interface shows it, in % of its stroke (0 closed, 100
-//! open) and % of its largest force: the gripper of the simulated Baxter ROS node. That node runs
-//! under Debian's Python, which cannot load the core, so `python/hapsuit/ros/gripper_percent.py` is
-//! this model's stdlib copy, tied to it by `spec/vectors/gripper_percent_step.json`
+//! open) and % of its largest force: the simulated Baxter's own gripper ([`SimGripper`]: its
+//! drive, servo, stall at the holding force and motor force estimate) behind the interface's
+//! `go` and `configure`. The simulated Baxter ROS node runs it under Debian's Python, which cannot
+//! load the core, so `python/hapsuit/ros/gripper_percent.py` is its stdlib copy (of this file and
+//! of `gripper.rs`'s step), tied to it by `spec/vectors/gripper_percent_step.json`
 //! (`tests/gripper_percent_vectors.rs` generates and checks it, `python/tests/test_ros_gripper.py`
-//! checks the copy).
-//!
-//! A kinematic stand-in to test a client against, unlike [`crate::gripper::SimGripper`] (metres and
-//! newtons, servo and object stiffness, the motor's force estimate): the fingers move at a fixed
-//! speed towards the commanded position, an object at `object_pct` stops them there, and on it the
-//! grip force grows with how far the command goes past the object, up to the holding force.
+//! checks the copy); the node gets the gripper's constants from the core
+//! (`hapsuit._core.SIM_GRIPPER_PARAMS`) on its command line.
 
-/// The fingers' speed [%/s].
-pub const SPEED_PCT_S: f64 = 200.0;
-/// Grip force [% of the largest] per % the fingers are commanded past the object.
-pub const SQUEEZE_FORCE_PCT_PER_PCT: f64 = 5.0;
-/// The fingers are on the object within this of it [%] (rounding of the last step).
-pub const ON_OBJECT_TOLERANCE_PCT: f64 = 1e-6;
-/// The gripper reports moving while this far or farther from where it can go [%].
-pub const MOVING_TOLERANCE_PCT: f64 = 1e-3;
+use crate::gripper::{Contact, GripperParams, SimGripper};
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The gripper reports moving while its fingers move faster than this [m/s].
+pub const MOVING_SPEED_M_S: f64 = 1e-6;
+
+#[derive(Debug, Clone, PartialEq)]
 pub struct PercentGripper {
-    pub position_pct: f64,
-    /// The commanded position (`go`), in [0, 100].
-    pub target_pct: f64,
-    /// The largest grip force it squeezes with (`configure`'s `holding_force`), in [0, 100].
-    pub holding_force_pct: f64,
-    /// Where an object between the fingers stops them (none: nothing there).
-    pub object_pct: Option<f64>,
-    pub force_pct: f64,
+    pub gripper: SimGripper,
+    /// What is between the fingers (none: nothing).
+    pub object: Option<Contact>,
 }
 
 impl PercentGripper {
     /// Fully open, commanded to stay so, holding at 100 % (as before any `configure`).
-    pub fn new(object_pct: Option<f64>) -> Self {
-        Self { position_pct: 100.0, target_pct: 100.0, holding_force_pct: 100.0, object_pct, force_pct: 0.0 }
+    pub fn new(params: GripperParams, object: Option<Contact>) -> Self {
+        Self { gripper: SimGripper::new(params), object }
     }
 
-    /// A position command, clamped into [0, 100].
+    fn stroke_m(&self) -> f64 {
+        self.gripper.params.max_opening_m - self.gripper.params.min_opening_m
+    }
+
+    /// A position command [%], clamped into [0, 100]: that fraction of the stroke, at the
+    /// holding force configured.
     pub fn go(&mut self, position_pct: f64) {
-        self.target_pct = position_pct.clamp(0.0, 100.0);
+        let opening_m = self.gripper.params.min_opening_m + position_pct.clamp(0.0, 100.0) / 100.0 * self.stroke_m();
+        self.gripper.command_holding(opening_m, self.gripper.holding_force_n);
     }
 
-    /// A holding force, clamped into [0, 100].
+    /// A holding force [% of the largest], clamped into [0, 100].
     pub fn configure(&mut self, holding_force_pct: f64) {
-        self.holding_force_pct = holding_force_pct.clamp(0.0, 100.0);
+        let force_n = holding_force_pct.clamp(0.0, 100.0) / 100.0 * self.gripper.params.max_force_n;
+        self.gripper.command_holding(self.gripper.command_m, force_n);
     }
 
-    /// Where the fingers can go: the command, or the object if that is in the way.
-    pub fn goal_pct(&self) -> f64 {
-        self.target_pct.max(self.object_pct.unwrap_or(0.0))
-    }
-
-    /// Advances by `dt_s`: towards the goal by at most `SPEED_PCT_S` × dt; on the object the force
-    /// is min(holding, `SQUEEZE_FORCE_PCT_PER_PCT` × max(0, object − target)), elsewhere 0.
+    /// Advances by `dt_s` ([`SimGripper::step`] on the object).
     pub fn step(&mut self, dt_s: f64) {
-        let max_step = SPEED_PCT_S * dt_s;
-        self.position_pct += (self.goal_pct() - self.position_pct).clamp(-max_step, max_step);
-        self.force_pct = match self.object_pct {
-            Some(o) if self.position_pct <= o + ON_OBJECT_TOLERANCE_PCT => {
-                (SQUEEZE_FORCE_PCT_PER_PCT * (o - self.target_pct).max(0.0)).min(self.holding_force_pct)
-            }
-            _ => 0.0,
-        };
+        self.gripper.step(dt_s, self.object);
     }
 
-    /// Whether the fingers are still on their way (EndEffectorState's `moving`).
+    /// Where the fingers are [% of the stroke].
+    pub fn position_pct(&self) -> f64 {
+        (self.gripper.opening_m - self.gripper.params.min_opening_m) / self.stroke_m() * 100.0
+    }
+
+    /// The force the gripper reports (its motor's estimate) [% of the largest].
+    pub fn force_pct(&self) -> f64 {
+        self.gripper.force_n / self.gripper.params.max_force_n * 100.0
+    }
+
+    /// Whether the fingers are on their way (EndEffectorState's `moving`).
     pub fn moving(&self) -> bool {
-        (self.position_pct - self.goal_pct()).abs() > MOVING_TOLERANCE_PCT
+        self.gripper.opening_rate_m_s.abs() > MOVING_SPEED_M_S
     }
 }
 
@@ -76,18 +69,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn closes_at_its_speed_and_squeezes_the_object_up_to_the_holding_force() {
-        let mut g = PercentGripper::new(Some(40.0));
-        g.go(38.0);
-        g.configure(8.0);
+    fn closes_at_the_grippers_speed_and_squeezes_the_object_with_the_holding_force() {
+        let p = GripperParams::default();
+        // An object 4 cm wide (40 % of the 10 cm stroke), rigid as a glass.
+        let mut g = PercentGripper::new(p, Some(Contact { width_m: 0.04, stiffness_n_per_m: 2e5 }));
+        g.go(0.0);
+        g.configure(20.0);
         g.step(0.1);
-        assert_eq!((g.position_pct, g.force_pct), (80.0, 0.0));
-        assert!(g.moving());
-        for _ in 0..30 {
+        // 10 cm/s for 0.1 s: 1 cm of the 10 cm stroke.
+        assert!((g.position_pct() - 90.0).abs() < 1e-9 && g.moving());
+        for _ in 0..100 {
             g.step(0.01);
         }
-        // Stopped on the object, 2 % past it commanded: 10 % of force, capped at the 8 % held.
-        assert_eq!((g.position_pct, g.force_pct), (40.0, 8.0));
-        assert!(!g.moving());
+        // Stopped on the object, pressed in by 7 N / 200 kN/m; the estimate shows the 20 % held.
+        assert!((g.position_pct() - (0.04 - 7.0 / 2e5) / 0.1 * 100.0).abs() < 1e-9, "{}", g.position_pct());
+        assert!((g.force_pct() - 20.0).abs() < 1e-9 && !g.moving(), "{}", g.force_pct());
     }
 }

@@ -1,11 +1,15 @@
-//! spec/vectors/gripper_percent_step.json is what the simulated Baxter ROS node's gripper model
-//! (`hapsuit_sim::gripper_percent::PercentGripper`) computes: its stdlib copy
-//! (`python/hapsuit/ros/gripper_percent.py`, which runs under Debian's Python without the core) is
-//! tested against the same file (`python/tests/test_ros_gripper.py`). Regenerate it (after a
-//! deliberate change of the model) with
-//! `HAPSUIT_REGENERATE_VECTORS=1 cargo test --release -p hapsuit-sim --test gripper_percent_vectors`.
+//! spec/vectors/gripper_percent_step.json is what the simulated Baxter's gripper
+//! (`hapsuit_sim::gripper::SimGripper`, the one `SimBaxter` has) computes behind its ROS
+//! interface in % (`hapsuit_sim::gripper_percent::PercentGripper`), the simulated Baxter ROS
+//! node's gripper: its stdlib copy (`python/hapsuit/ros/gripper_percent.py`, which runs under
+//! Debian's Python without the core) is tested against the same file
+//! (`python/tests/test_ros_gripper.py`). Regenerate it (after a deliberate change of the model)
+//! with `HAPSUIT_REGENERATE_VECTORS=1 cargo test --release -p hapsuit-sim --test gripper_percent_vectors`.
 
-use hapsuit_sim::gripper_percent::{PercentGripper, SPEED_PCT_S, SQUEEZE_FORCE_PCT_PER_PCT};
+use hapsuit_sim::gripper::{Contact, GripperParams};
+use hapsuit_sim::gripper_percent::PercentGripper;
+use hapsuit_sim::objects::SimObject;
+use nalgebra::Vector3;
 use serde_json::{json, Value};
 
 #[path = "../../hapsuit-core/tests/vectors_file/mod.rs"]
@@ -13,47 +17,73 @@ mod vectors_file;
 
 const PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../spec/vectors/gripper_percent_step.json");
 
-/// (note, position, go, holding force, object (NaN: none), dt): every branch (free motion capped
-/// either way or reaching its goal, commands clamped, stopped on the object, squeeze below and at
-/// the holding force, commanded wider than the object, the on-object tolerance).
-const INPUTS: [(&str, [f64; 5]); 15] = [
-    ("closing in free air, capped at 200 %/s", [100.0, 0.0, 100.0, f64::NAN, 0.01]),
-    ("opening, capped", [20.0, 80.0, 100.0, f64::NAN, 0.01]),
-    ("reaches a near goal", [50.0, 49.5, 100.0, f64::NAN, 0.01]),
-    ("a longer step, 0.1 s", [100.0, 0.0, 100.0, f64::NAN, 0.1]),
-    ("go above 100 is clamped", [99.0, 150.0, 100.0, f64::NAN, 0.01]),
-    ("go below 0 is clamped", [1.0, -20.0, 100.0, f64::NAN, 0.01]),
-    ("approaching the object, not on it yet", [45.0, 0.0, 100.0, 40.0, 0.01]),
-    ("stops on the object, squeeze capped at 100 %", [41.0, 0.0, 100.0, 40.0, 0.01]),
-    ("on the object, 2 % past it: 10 % force", [40.0, 38.0, 100.0, 40.0, 0.01]),
-    ("the holding force caps the squeeze", [40.0, 0.0, 30.0, 40.0, 0.01]),
-    ("holding force above 100 is clamped", [40.0, 30.0, 150.0, 40.0, 0.01]),
-    ("holding force below 0 is clamped: no force", [40.0, 0.0, -5.0, 40.0, 0.01]),
-    ("commanded wider than the object: leaves it, no force", [40.0, 60.0, 100.0, 40.0, 0.01]),
-    ("an object at 0 %", [1.0, 0.0, 100.0, 0.0, 0.01]),
-    ("within the on-object tolerance (no time passes)", [40.0000005, 0.0, 100.0, 40.0, 0.0]),
-];
+/// A command of the interface: `go` [%], `configure` [%] (NaN: not sent), then a step of dt [s].
+type Step = (f64, f64, f64);
+
+/// `n` steps of `dt` with the same commands.
+fn hold(go: f64, holding: f64, dt: f64, n: usize) -> Vec<Step> {
+    vec![(go, holding, dt); n]
+}
+
+/// (note, object (width [m], stiffness [N/m]) or none, steps): every branch of the model: free
+/// motion capped at the drive's speed either way or reaching its goal, commands clamped, the
+/// squeeze below the holding force (servo and object balance) and at it (the drive stalls), the
+/// holding force lowered and raised, the estimate's friction, filter and 1 % steps.
+fn cases() -> Vec<(&'static str, Option<Contact>, Vec<Step>)> {
+    let nan = f64::NAN;
+    let object = |o: SimObject| Some(Contact { width_m: o.width_m, stiffness_n_per_m: o.stiffness_n_per_m });
+    let origin = Vector3::zeros();
+    let mut squeeze_glass = hold(0.0, nan, 0.01, 60);
+    squeeze_glass.extend(hold(0.0, 20.0, 0.01, 20));
+    squeeze_glass.extend(hold(0.0, 150.0, 0.01, 10));
+    squeeze_glass.extend(hold(100.0, nan, 0.01, 20));
+    let mut bottle = hold(55.0, nan, 0.01, 60);
+    bottle.extend(hold(50.0, -5.0, 0.01, 10));
+    // 100 → 85 %, up to 100 % (150 clamped), down to 80 % (−20 clamped), then 0.05 % further.
+    let mut free = hold(0.0, nan, 0.01, 15);
+    free.extend(hold(150.0, nan, 0.1, 3));
+    free.extend(hold(-20.0, nan, 0.05, 4));
+    free.extend(hold(79.95, nan, 0.01, 3));
+    vec![
+        ("free air: closing and opening at the drive's speed, commands clamped, a near goal reached; the estimate carries the drive's friction while it moves", None, free),
+        ("closing on a glass (rigid): stall at the largest force, then at 20 %, then 150 % clamped to 100 %, then opened off it", object(SimObject::glass(origin)), squeeze_glass),
+        ("a bottle (soft): servo and object balance below the holding force, then the holding force below 0 clamped: no squeeze", object(SimObject::small_plastic_bottle(origin)), bottle),
+        ("a tennis ball squeezed at 10 % in one long step", object(SimObject::tennis_ball(origin)), vec![(0.0, 10.0, 0.5), (0.0, nan, 0.01)]),
+    ]
+}
+
+/// `x` to 1e-10: a decimal that JSON's readers parse back to the same double.
+fn to_1e10(x: f64) -> f64 {
+    (x * 1e10).round() / 1e10
+}
 
 fn document() -> Value {
-    let cases: Vec<Value> = INPUTS
-        .iter()
-        .map(|&(note, [position, go, holding, object, dt])| {
-            let object_pct = (!object.is_nan()).then_some(object);
-            let mut g = PercentGripper::new(object_pct);
-            g.position_pct = position;
-            g.go(go);
-            g.configure(holding);
-            g.step(dt);
-            json!({
-                "note": note, "position_pct": position, "go_pct": go, "holding_force_pct": holding,
-                "object_pct": object_pct, "dt_s": dt,
-                "position_next_pct": g.position_pct, "force_pct": g.force_pct, "moving": g.moving(),
-            })
+    let params = GripperParams::default();
+    let cases: Vec<Value> = cases()
+        .into_iter()
+        .map(|(note, object, steps)| {
+            let mut g = PercentGripper::new(params, object);
+            let rows: Vec<Value> = steps
+                .iter()
+                .map(|&(go, holding, dt)| {
+                    g.go(go);
+                    if !holding.is_nan() {
+                        g.configure(holding);
+                    }
+                    g.step(dt);
+                    json!({
+                        "go_pct": go, "holding_force_pct": (!holding.is_nan()).then_some(holding), "dt_s": dt,
+                        "position_pct": to_1e10(g.position_pct()), "force_pct": to_1e10(g.force_pct()), "moving": g.moving(),
+                    })
+                })
+                .collect();
+            let object = object.map(|c| json!({"width_m": c.width_m, "stiffness_n_per_m": c.stiffness_n_per_m}));
+            json!({"note": note, "object": object, "steps": rows})
         })
         .collect();
     json!({
-        "description": "One step of the simulated Baxter ROS node's gripper in % (0 closed, 100 open; force in % of the largest), from position_pct after go(go_pct) and configure(holding_force_pct), each clamped into [0, 100], with an object at object_pct (null: none). Generated by hapsuit-sim (crates/hapsuit-sim/tests/gripper_percent_vectors.rs); python/hapsuit/ros/gripper_percent.py computes the same. Implementations in double precision match position_next_pct and force_pct to 1e-12 and moving exactly.",
-        "law": format!("goal = max(target, object or 0); position_next = position + clamp(goal - position, -{SPEED_PCT_S}*dt, {SPEED_PCT_S}*dt); force = min(holding, {SQUEEZE_FORCE_PCT_PER_PCT}*max(0, object - target)) if position_next <= object + 1e-6 else 0; moving = |position_next - goal| > 1e-3"),
+        "description": "The simulated Baxter's gripper (hapsuit_sim::gripper::SimGripper, the one SimBaxter has) behind its ROS interface in % (0 closed, 100 open; force: the motor's estimate in % of the largest), the simulated Baxter ROS node's gripper: from fully open (commanded open, holding at 100 %), each step sends go(go_pct) and, unless null, configure(holding_force_pct), each clamped into [0, 100], then advances by dt_s with the object between the fingers (null: none); after it, position_pct and force_pct (to 1e-10) and moving. The gripper's constants are params. Generated by hapsuit-sim (crates/hapsuit-sim/tests/gripper_percent_vectors.rs); python/hapsuit/ros/gripper_percent.py computes the same. Implementations in double precision match position_pct and force_pct to 1e-9 and moving exactly.",
+        "params": serde_json::to_value(params).unwrap(),
         "cases": cases,
     })
 }
@@ -62,9 +92,12 @@ fn document() -> Value {
 fn committed_vectors_are_what_the_model_computes() {
     let doc = document();
     vectors_file::check_committed(PATH, &doc, "see this file's header");
-    // By hand: 200 %/s × 0.01 s from 100; stopped on the object at 40, 2 % past it: 10 % of force.
-    assert_eq!(doc["cases"][0]["position_next_pct"].as_f64().unwrap(), 98.0);
-    let c = &doc["cases"][8];
-    assert_eq!((c["position_next_pct"].as_f64().unwrap(), c["force_pct"].as_f64().unwrap()), (40.0, 10.0));
-    assert_eq!(c["moving"], false);
+    // By hand: 10 cm/s × 0.01 s of the 10 cm stroke from 100 %; on the glass at rest, 20 % held.
+    let free = &doc["cases"][0]["steps"];
+    assert_eq!(free[0]["position_pct"].as_f64().unwrap(), 99.0);
+    assert_eq!(free[0]["moving"], true);
+    let reached = &free[free.as_array().unwrap().len() - 1];
+    assert_eq!((reached["position_pct"].as_f64().unwrap(), &reached["moving"]), (79.95, &Value::Bool(false)));
+    let glass = &doc["cases"][1]["steps"][79];
+    assert!((glass["force_pct"].as_f64().unwrap() - 20.0).abs() < 1e-9 && glass["moving"] == false, "{glass}");
 }

@@ -5,7 +5,9 @@ The limits come from the URDF through the Rust core's robot model in the main pr
 ``{joint: [lower_rad, upper_rad, velocity_rad_s]}``: Debian's Python cannot load the Rust core.
 For the same reason the step is a copy of the core's ``JointLimits::step_towards`` (the simulated
 arm's step), tied to it by the shared vectors ``spec/vectors/joint_limit_step.json``
-(``python/tests/test_ros_limits.py``).
+(``python/tests/test_ros_limits.py``). The simulated Baxter node's arm is the core's simulated arm
+(``hapsuit_sim::robot::SimArm``) without its servo lag (its ``lag_s`` 0: the step straight towards
+the command) and at Baxter's speed ratio; the lag is the core's alone (``--world``).
 """
 
 from __future__ import annotations

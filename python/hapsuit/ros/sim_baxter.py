@@ -2,7 +2,8 @@
 
 Runs under /usr/bin/python3 with the generated messages on PYTHONPATH (``make ros``)::
 
-    python3 -m hapsuit_ros.sim_baxter --limits JSON --neutral-q-rad JSON [--object-pct 40]
+    python3 -m hapsuit_ros.sim_baxter --limits JSON --neutral-q-rad JSON --gripper JSON
+        [--object-pct 40 --object-stiffness 200000]
 
 What it models (enough to test a client against; the kinematics are not simulated, so it publishes
 no endpoint state):
@@ -17,11 +18,14 @@ no endpoint state):
 - the command timeout: an arm whose commands stop for longer than its
   ``joint_command_timeout`` (default 0.2 s) holds where it is;
 - the electric grippers: ``calibrate`` (takes 0.2 s), then ``go`` {"position": 0..100} moves the
-  fingers at 200 %/s; with ``--object-pct P`` an object between the fingers stops them at P %, and
-  the grip force then rises with the commanded squeeze up to the holding force (EndEffectorState,
-  ``--rate`` Hz); ``configure`` {"holding_force": 0..100, ...} sets that (100 % until configured).
-  That model is the core's ``hapsuit_sim::gripper_percent::PercentGripper``; ``hapsuit.ros.gripper_percent``
-  is its stdlib copy (this interpreter cannot load the core), tied to it by the shared vectors
+  fingers; ``configure`` {"holding_force": 0..100, ...} sets the force they squeeze with (100 %
+  until configured); with ``--object-pct P --object-stiffness K`` an object P % of the stroke wide
+  and K N/m stiff stands between the fingers (EndEffectorState, ``--rate`` Hz). The gripper is the
+  simulated Baxter's own (``hapsuit_sim::gripper::SimGripper``: its drive's speed, the squeeze
+  that stalls at the holding force, the motor's force estimate in 1 % steps) behind the % interface
+  (``hapsuit_sim::gripper_percent::PercentGripper``), its constants given by the main process as
+  ``--gripper`` (the core's ``SIM_GRIPPER_PARAMS``); ``hapsuit.ros.gripper_percent`` is its stdlib
+  copy (this interpreter cannot load the core), tied to it by the shared vectors
   ``spec/vectors/gripper_percent_step.json``.
 With ``--world SCENE.toml`` the arms, grippers and objects are instead the core's simulated Baxter
 (``hapsuit.robots.sim.SimRobot``: servo lag, velocity limits, grippers that stop on and squeeze
@@ -29,7 +33,7 @@ the scene's objects, which they carry and put down); the speed ratio is then not
 the project's interpreter (the Rust extension and numpy) with Debian's ROS packages on its path:
 ``PYTHONPATH=build/ros/py:/usr/lib/python3/dist-packages .venv/bin/python -m hapsuit_ros.sim_baxter
 --limits JSON --world assets/scenes/pick_place.toml``. The grippers' 0..100 % is
-0..``--gripper-stroke-m`` (default the simulated gripper's 0.1 m) of opening; the objects' final
+0..``--gripper-stroke-m`` (default the simulated gripper's opening range) of opening; the objects' final
 positions go to stdout as one JSON line, ``objects: [...]``, when the node stops.
 ``--estop`` starts with the e-stop button pressed (it stays stopped: no button to release here).
 What a test must know of the node's own view goes to stdout as ``event: {JSON}`` lines, each with
@@ -56,7 +60,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Empty, Float64
 
 from . import node, topics
-from .gripper_percent import PercentGripper
+from .gripper_percent import MOVING_SPEED_M_S, Contact, GripperParams, PercentGripper
 from .limits import parse_limits
 
 GRIPPER_ID = 65538  # the id Baxter's electric gripper reports
@@ -97,8 +101,8 @@ class SimArm:
 class SimGripper:
     """A gripper's ROS interface (calibration, commands, EndEffectorState) over its model in %."""
 
-    def __init__(self, object_pct: float | None):
-        self.model = PercentGripper(object_pct)
+    def __init__(self, model: PercentGripper):
+        self.model = model
         self.calibrated = False
         self.t_calibrate: float | None = None
         self.last_command = ""
@@ -126,6 +130,15 @@ class SimGripper:
         self._calibrate()
         self.model.step(dt_s)
 
+    def position_pct(self) -> float:
+        return self.model.position_pct()
+
+    def force_pct(self) -> float:
+        return self.model.force_pct()
+
+    def moving(self) -> bool:
+        return self.model.moving()
+
     def message(self):
         s = bmsg.EndEffectorState()
         s.timestamp = rospy.Time.now()
@@ -133,10 +146,10 @@ class SimGripper:
         s.enabled = 1
         s.calibrated = int(self.calibrated)
         s.ready = int(self.calibrated and self.t_calibrate is None)
-        s.moving = int(self.model.moving())
-        s.gripping = int(self.model.force_pct > 0.0)
-        s.position = self.model.position_pct
-        s.force = self.model.force_pct
+        s.moving = int(self.moving())
+        s.gripping = int(self.force_pct() > 0.0 and not self.moving())  # stopped, and squeezing
+        s.position = self.position_pct()
+        s.force = self.force_pct()
         s.command = self.last_command
         return s
 
@@ -177,25 +190,31 @@ class WorldArm:
 
 
 class WorldGripper(SimGripper):
-    """The gripper's % interface over the simulated gripper's opening [m] and force [N]."""
+    """The gripper's % interface over the simulated world's gripper, opening [m] and force [N]:
+    the % model only takes the commands."""
 
-    def __init__(self, side: str, robot, stroke_m: float, max_force_n: float):
-        super().__init__(None)
+    def __init__(self, side: str, robot, params: GripperParams):
+        super().__init__(PercentGripper(params, None))
         self.side, self.robot = side, robot
-        self.stroke_m, self.max_force_n = stroke_m, max_force_n
+        self.stroke_m, self.max_force_n = params.max_opening_m - params.min_opening_m, params.max_force_n
+        self._state = None
 
     def step(self, dt_s: float) -> None:
         self._calibrate()
-        m = self.model
-        self.robot.command_gripper_holding(self.side, m.target_pct / 100.0 * self.stroke_m,
-                                           m.holding_force_pct / 100.0 * self.max_force_n)
+        g = self.model.gripper
+        self.robot.command_gripper_holding(self.side, g.command_m, g.holding_force_n)
 
     def after_advance(self) -> None:
-        a = self.robot.read_state().arms[self.side]
-        m = self.model
-        m.position_pct = min(max(a.gripper_opening_m / self.stroke_m * 100.0, 0.0), 100.0)
-        m.force_pct = min(100.0, a.gripper_force_n / self.max_force_n * 100.0)
-        m.object_pct = m.position_pct if m.force_pct > 0.0 else None  # "moving" means not stopped on it
+        self._state = self.robot.read_state().arms[self.side]
+
+    def position_pct(self) -> float:
+        return min(max(self._state.gripper_opening_m / self.stroke_m * 100.0, 0.0), 100.0)
+
+    def force_pct(self) -> float:
+        return min(100.0, self._state.gripper_force_n / self.max_force_n * 100.0)
+
+    def moving(self) -> bool:
+        return abs(self.robot.gripper_rate_m_s(self.side)) > MOVING_SPEED_M_S
 
 
 def event(name: str, **fields) -> None:
@@ -226,11 +245,20 @@ class SimBaxter:
         self.world = world(args.world) if args.world else None
         if self.world is None:
             self.arms = {s: SimArm(s, limits, args.neutral_q_rad, args.command_timeout) for s in sides}
-            self.grippers = {s: SimGripper(args.object_pct) for s in sides}
+            params = GripperParams(**args.gripper)
+            contact = None if args.object_pct is None else Contact(
+                params.min_opening_m + args.object_pct / 100.0 * (params.max_opening_m - params.min_opening_m),
+                args.object_stiffness)
+            self.grippers = {s: SimGripper(PercentGripper(params, contact)) for s in sides}
         else:
             self.arms = {s: WorldArm(s, self.world, args.command_timeout) for s in sides}
-            self.grippers = {s: WorldGripper(s, self.world, args.gripper_stroke_m, topics.GRIPPER_MAX_FORCE_N)
-                             for s in sides}
+            from hapsuit import _core
+
+            # The world's gripper, its 0..100 % over 0..--gripper-stroke-m if given.
+            params = dict(_core.SIM_GRIPPER_PARAMS)
+            if args.gripper_stroke_m is not None:
+                params.update(min_opening_m=0.0, max_opening_m=args.gripper_stroke_m)
+            self.grippers = {s: WorldGripper(s, self.world, GripperParams(**params)) for s in sides}
         self.enabled = False  # as the real robot after boot: the client enables it
         self.stopped = args.estop
         self.estop_button = 1 if args.estop else 0  # ESTOP_BUTTON_PRESSED
@@ -342,17 +370,25 @@ def main(argv: list[str] | None = None) -> int:
                    "[rad], as hapsuit.robot.BAXTER_NEUTRAL_Q_RAD gives from the core (needed without --world)")
     p.add_argument("--rate", type=float, default=100.0, help="joint and gripper state rate [Hz]")
     p.add_argument("--command-timeout", type=float, default=0.2, help="initial command timeout [s]")
-    p.add_argument("--object-pct", type=float, default=None, help="object between the fingers [%%]")
+    p.add_argument("--gripper", metavar="JSON", type=json.loads, help="the gripper's constants {min_opening_m, "
+                   "max_opening_m, speed_m_s, servo_stiffness_n_per_m, max_force_n, friction_n, estimate_tau_s}, as "
+                   "hapsuit._core.SIM_GRIPPER_PARAMS gives from the core (needed without --world)")
+    p.add_argument("--object-pct", type=float, default=None, help="an object between the fingers, this wide [%% of the stroke]")
+    p.add_argument("--object-stiffness", type=float, default=None, help="its stiffness across the grasp [N/m] (needed with --object-pct)")
     p.add_argument("--world", metavar="SCENE_TOML", help="simulate with the core's simulated Baxter "
                    "and this scene's objects (needs the project's interpreter, see above)")
-    p.add_argument("--gripper-stroke-m", type=float, default=0.1,
-                   help="with --world: the opening [m] at 100 %% (default 0.1, the simulated gripper's)")
+    p.add_argument("--gripper-stroke-m", type=float, default=None,
+                   help="with --world: the opening [m] at 100 %% (default the simulated gripper's largest)")
     p.add_argument("--estop", action="store_true", help="start with the e-stop button pressed")
     p.add_argument("--mismatch", choices=["JointCommand", "EndEffectorCommand", "EndEffectorState",
                                           "AssemblyState"], help="give this type a wrong MD5 sum")
     args = p.parse_args(argv)
     if not args.world and (not isinstance(args.neutral_q_rad, list) or len(args.neutral_q_rad) != len(topics.JOINTS)):
         p.error(f"--neutral-q-rad: a JSON list of {len(topics.JOINTS)} angles is needed without --world")
+    if not args.world and not isinstance(args.gripper, dict):
+        p.error("--gripper: a JSON object of the gripper's constants is needed without --world")
+    if (args.object_pct is None) != (args.object_stiffness is None):
+        p.error("--object-pct and --object-stiffness go together")
     if not rosgraph.is_master_online():
         print(f"sim_baxter: no ROS master at {rosgraph.get_master_uri()}", file=sys.stderr)
         return 3
