@@ -152,18 +152,7 @@ fn haptic_evaluate<'py>(
     let trace = HapticTrace { t_s: &t_s, force_n: &force_n, x_f_m: &x_f_m, gripper_force_n: &gripper_force_n, contact: &contact };
     let params = EvalParams { deadband_n, settle_s, min_lag_s, max_lag_s, ..EvalParams::default() };
     let m = evaluate(&trace, &params).map_err(value_error)?;
-    let d = PyDict::new(py);
-    d.set_item("free_s", m.free_s)?;
-    d.set_item("free_force_rms_n", m.free_force_rms_n)?;
-    d.set_item("free_force_peak_n", m.free_force_peak_n)?;
-    d.set_item("free_reversals_per_s", m.free_reversals_per_s)?;
-    d.set_item("contact_s", m.contact_s)?;
-    d.set_item("contacts", m.contacts)?;
-    d.set_item("contact_lag_s", m.contact_lag_s)?;
-    d.set_item("contact_error_rms_n", m.contact_error_rms_n)?;
-    d.set_item("energy_max_j", m.energy_max_j)?;
-    d.set_item("energy_end_j", m.energy_end_j)?;
-    d.set_item("motor_energy_max_j", m.motor_energy_max_j)?;
+    let d = to_py(py, &m)?.cast_into::<PyDict>()?;
     d.set_item("device_damping_n_s_per_m", params.device_damping_n_s_per_m)?;
     Ok(d)
 }

@@ -42,8 +42,8 @@ impl Default for EvalParams {
     }
 }
 
-/// The measures.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// The measures (serialised field for field: `hapsuit._core.haptic_evaluate`'s dict).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct HapticMetrics {
     pub free_s: f64,
     pub free_force_rms_n: f64,
