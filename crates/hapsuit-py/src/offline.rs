@@ -3,7 +3,7 @@
 //! `hapsuit teleop SESSION --robot sim` runs; Python only resamples the session at the ticks.
 
 use hapsuit_core::arm::Side;
-use hapsuit_simsuit::offline::{self, ArmInput, ArmLog, HAPTIC_TICKS_PER_TICK, POSTURE_GAIN, RATE_HZ};
+use hapsuit_simsuit::offline::{self, ArmInput, ArmLog, POSTURE_GAIN, RATE_HZ};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -120,6 +120,5 @@ fn teleop_offline<'py>(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(teleop_offline, m)?)?;
     m.add("OFFLINE_TELEOP_RATE_HZ", RATE_HZ)?;
-    m.add("OFFLINE_HAPTIC_TICKS_PER_TICK", HAPTIC_TICKS_PER_TICK)?;
     Ok(())
 }
