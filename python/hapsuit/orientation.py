@@ -7,7 +7,9 @@ names what is wrong. Quaternions are ``[w, x, y, z]`` (w ≥ 0), sensor to earth
 - :func:`estimate_orientation`: whole arrays at a fixed rate (the batch path).
 - :class:`OrientationFilter`: online, ``update(gyr, acc, mag, dt)`` per sample, with
   ``.quaternion`` and diagnostics (``mag_offset_ut``, ``mag_cal_covariance``,
-  ``mag_cal_converged``, ``acc_rejected``, ``mag_rejected``, ``diagnostics``).
+  ``mag_cal_converged``, ``acc_rejected``, ``mag_rejected``, ``diagnostics``), and its state
+  as VQF's ``getState``/``setState``/``resetState``: ``get_state()`` (a dict), ``set_state(d)``,
+  ``reset()``.
 - :data:`METHODS` and :func:`method_parameters`: the methods by name and their parameters.
 
 Both paths compute the same thing, sample for sample.

@@ -67,6 +67,35 @@ def test_online_computes_exactly_what_batch_computes():
     assert f.samples == len(gyr) and f.method == "paper"
 
 
+@pytest.mark.parametrize("method", ["paper", "hapsuit"])
+def test_a_filter_given_another_s_state_continues_as_it_does_to_the_bit(method):
+    """get_state/set_state/reset (the core's state API): 600 samples, the state (a dict, through
+    JSON) into a new filter, then 600 more in both; another method's state is refused."""
+    import json
+
+    gyr, acc, mag, _ = synthetic(n=1200, offset_ut=(5.0, -3.0, 2.0))
+    a = hapsuit.OrientationFilter(method=method, rate_hz=RATE_HZ)
+    b = hapsuit.OrientationFilter(method=method, rate_hz=RATE_HZ)
+    for i in range(600):
+        a.update(gyr[i], acc[i], mag[i])
+    state = a.get_state()
+    assert state["method"] == method and isinstance(state, dict)
+    b.set_state(json.loads(json.dumps(state)))
+    assert b.get_state() == state
+    for i in range(600, 1200):
+        a.update(gyr[i], acc[i], mag[i])
+        b.update(gyr[i], acc[i], mag[i])
+        np.testing.assert_array_equal(a.quaternion, b.quaternion)
+    assert a.get_state() == b.get_state() and a.diagnostics == b.diagnostics
+    other = hapsuit.OrientationFilter(method="paper" if method == "hapsuit" else "hapsuit", rate_hz=RATE_HZ)
+    with pytest.raises(ValueError, match="does not fit"):
+        a.set_state(other.get_state())
+    with pytest.raises(ValueError, match="state"):
+        a.set_state({**state, "extra_s": 1.0})
+    a.reset()
+    assert a.get_state() == hapsuit.OrientationFilter(method=method, rate_hz=RATE_HZ).get_state()
+
+
 def test_six_axis_gets_inclination_right():
     gyr, acc, _, truth = synthetic()
     q = hapsuit.estimate_orientation(gyr, acc, None, RATE_HZ)

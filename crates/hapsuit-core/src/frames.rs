@@ -21,6 +21,17 @@ pub fn quat_to_wxyz(q: &UnitQuaternion<f64>) -> [f64; 4] {
     [s * q.w, s * q.i, s * q.j, s * q.k]
 }
 
+/// A unit quaternion's components `[w, x, y, z]` as held: no sign chosen, no renormalisation, so
+/// [`quat_from_wxyz_exact`] gives it back to the bit (an estimator's state).
+pub fn quat_to_wxyz_exact(q: &UnitQuaternion<f64>) -> [f64; 4] {
+    [q.w, q.i, q.j, q.k]
+}
+
+/// The unit quaternion of `[w, x, y, z]` as given (not renormalised): [`quat_to_wxyz_exact`]'s inverse.
+pub fn quat_from_wxyz_exact(q: &[f64; 4]) -> UnitQuaternion<f64> {
+    UnitQuaternion::new_unchecked(Quaternion::new(q[0], q[1], q[2], q[3]))
+}
+
 /// `q_enu_nwu`: the +90° turn about z that takes NWU vectors into ENU (north = ENU's y).
 pub fn q_enu_nwu() -> UnitQuaternion<f64> {
     let h = std::f64::consts::FRAC_1_SQRT_2;

@@ -5,10 +5,13 @@
 //! missing magnetometer samples, and readings the filter must reject (a zero accelerometer, a NaN
 //! magnetometer).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use hapsuit_core::attitude::{LaneSamples, PaperAttitude, PaperAttitudeParams, PaperLanes};
 use nalgebra::{UnitQuaternion, Vector3};
+
+mod broad_trial;
+use broad_trial::{broad_paths, broad_trial};
 
 /// A multiple of 4, as a caller should choose (see `PaperLanes`): the suit's 7 sensors and a spare.
 const LANES: usize = 8;
@@ -114,40 +117,9 @@ fn an_idle_lane_keeps_its_estimate_to_the_bit() {
     }
 }
 
-fn broad_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/broad")
-}
-
-/// One BROAD trial's (rate, gyr, acc, mag) rows: fields `imu_gyr`, `imu_acc`, `imu_mag` (N × 3),
-/// `sampling_rate`, as python/hapsuit/broad.py reads them.
-fn broad_trial(path: &Path) -> (f64, Vec<[Vector3<f64>; 3]>) {
-    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mat = matfile::MatFile::parse(file).unwrap_or_else(|e| panic!("{}: not a MATLAB v5 file: {e:?}", path.display()));
-    let field = |name: &str| -> (Vec<f64>, usize) {
-        let a = mat.find_by_name(name).unwrap_or_else(|| panic!("{}: field {name} is missing", path.display()));
-        let matfile::NumericData::Double { real, .. } = a.data() else { panic!("{}: field {name}: expected doubles", path.display()) };
-        (real.clone(), a.size()[0])
-    };
-    let rate_hz = field("sampling_rate").0[0];
-    let columns = ["imu_gyr", "imu_acc", "imu_mag"].map(|name| {
-        let (v, n) = field(name);
-        assert_eq!(v.len(), 3 * n, "{}: field {name}: expected N × 3", path.display());
-        v
-    });
-    let n = columns[0].len() / 3;
-    // Column-major (MATLAB's order): row i's axis k is at k·n + i.
-    let rows = (0..n).map(|i| columns.each_ref().map(|c| Vector3::new(c[i], c[n + i], c[2 * n + i]))).collect();
-    (rate_hz, rows)
-}
-
 #[test]
 fn each_lane_equals_the_scalar_filter_on_eight_broad_trials() {
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(broad_dir())
-        .unwrap_or_else(|e| panic!("{}: BROAD's trials (../shared/data/broad): {e}", broad_dir().display()))
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "mat"))
-        .collect();
-    paths.sort();
+    let paths = broad_paths();
     assert!(paths.len() >= LANES, "{} BROAD trials, expected at least {LANES}", paths.len());
     // Eight trials spread over the set, of different lengths; lane 6 without its magnetometer.
     let picked: Vec<&PathBuf> = (0..LANES).map(|l| &paths[l * paths.len() / LANES]).collect();

@@ -3,13 +3,14 @@
 //! friendlier, per argument, in `hapsuit/orientation.py`); errors come back as ValueError.
 
 use hapsuit_core::frames::quat_to_wxyz;
-use hapsuit_core::orientation::{build, BatchInput, Estimator, Method, OrientationEstimator, ParamValue, Params};
+use hapsuit_core::orientation::{build, BatchInput, Estimator, EstimatorState, Method, OrientationEstimator, ParamValue, Params};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList, PyTuple};
 
+use crate::convert::{from_py, to_py};
 use crate::errors::value_error;
 
 /// Keyword arguments as named parameters: bools are switches, other numbers are numbers.
@@ -218,6 +219,25 @@ impl PyOrientationFilter {
     #[getter]
     fn mag_cal_converged(&self) -> bool {
         self.est.diagnostics().mag_cal.is_some_and(|c| c.converged)
+    }
+
+    /// The estimator's state (VQF's `getState`): a dict of plain fields, units in their names,
+    /// tagged by `method`. A filter of the same method and parameters given it with `set_state`
+    /// continues as this one would, to the bit.
+    fn get_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.est.state())
+    }
+
+    /// Continues from `state` (a `get_state` dict); one of another method, or with fields
+    /// missing or unknown, is refused with a ValueError that names it.
+    fn set_state(&mut self, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let s: EstimatorState = from_py(state, "state")?;
+        self.est.set_state(&s).map_err(value_error)
+    }
+
+    /// Back to the state it was built in (VQF's `resetState`), its parameters kept.
+    fn reset(&mut self) {
+        self.est.reset();
     }
 
     /// Everything above and the calibration's counters, as a dict.

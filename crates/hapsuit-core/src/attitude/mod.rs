@@ -16,5 +16,5 @@ pub mod init;
 pub mod paper;
 pub mod paper_lanes;
 
-pub use paper::{PaperAttitude, PaperAttitudeParams};
+pub use paper::{PaperAttitude, PaperAttitudeParams, PaperAttitudeState};
 pub use paper_lanes::{LaneSamples, PaperLanes};

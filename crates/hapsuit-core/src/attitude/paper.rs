@@ -14,6 +14,7 @@
 //! (1 − γ), so rotations are integrated (1 − γ) short and the gradient step makes up the rest.
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
 
 use super::gradient::objective_gradient;
 
@@ -57,6 +58,14 @@ pub struct AttitudeStep {
     pub mag_used: bool,
 }
 
+/// The paper filter's one state, the estimate (VQF's `getState`/`setState`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperAttitudeState {
+    /// `q_earth_sensor` [w, x, y, z], as held (unit length to rounding).
+    pub q_earth_sensor: [f64; 4],
+}
+
 /// The paper's filter: its constants and its one state, the estimate `q_earth_sensor`.
 #[derive(Clone, Debug)]
 pub struct PaperAttitude {
@@ -65,6 +74,8 @@ pub struct PaperAttitude {
     half_omega_max_rad_s: f64,
     /// `q_earth_sensor`, unit length (kept as a plain quaternion: eq. (6) blends non-unit ones).
     q: Quaternion<f64>,
+    /// The start `reset` goes back to.
+    q0: Quaternion<f64>,
 }
 
 impl PaperAttitude {
@@ -78,6 +89,7 @@ impl PaperAttitude {
             gamma: params.gamma().min(1.0),
             half_omega_max_rad_s: 0.5 * params.omega_max_rad_s,
             q: *q0_earth_sensor.quaternion(),
+            q0: *q0_earth_sensor.quaternion(),
         }
     }
 
@@ -91,8 +103,22 @@ impl PaperAttitude {
     }
 
     /// Restarts from a given orientation (e.g. the first sample's, see `init`).
-    pub fn reset(&mut self, q_earth_sensor: UnitQuaternion<f64>) {
+    pub fn set_orientation(&mut self, q_earth_sensor: UnitQuaternion<f64>) {
         self.q = *q_earth_sensor.quaternion();
+    }
+
+    pub fn state(&self) -> PaperAttitudeState {
+        PaperAttitudeState { q_earth_sensor: [self.q.w, self.q.i, self.q.j, self.q.k] }
+    }
+
+    pub fn set_state(&mut self, s: &PaperAttitudeState) {
+        let [w, x, y, z] = s.q_earth_sensor;
+        self.q = Quaternion::new(w, x, y, z);
+    }
+
+    /// Back to the orientation it was built with (VQF's `resetState`).
+    pub fn reset(&mut self) {
+        self.q = self.q0;
     }
 
     /// One sample, in the sensor frame: gyroscope [rad/s], accelerometer [any unit] and

@@ -21,7 +21,8 @@
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 use super::gradient::objective_gradient;
-use super::paper::{pure_product, PaperAttitudeParams};
+use super::paper::{pure_product, PaperAttitudeParams, PaperAttitudeState};
+use crate::orientation::OrientationError;
 
 /// One update's samples for `N` lanes, structure of arrays: `gyr_rad_s[axis][lane]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,6 +69,8 @@ pub struct PaperLanes<const N: usize> {
     gamma: f64,
     half_omega_max_rad_s: f64,
     q: [[f64; N]; 4],
+    /// The starts `reset` goes back to.
+    q0: [[f64; N]; 4],
 }
 
 impl<const N: usize> PaperLanes<N> {
@@ -76,11 +79,36 @@ impl<const N: usize> PaperLanes<N> {
     pub fn new(params: PaperAttitudeParams, q0_earth_sensor: [UnitQuaternion<f64>; N]) -> Self {
         assert!(params.beta_rad_s >= 0.0 && params.beta_rad_s.is_finite());
         assert!(params.omega_max_rad_s > 0.0 && params.omega_max_rad_s.is_finite());
-        let mut lanes = Self { params, gamma: params.gamma().min(1.0), half_omega_max_rad_s: 0.5 * params.omega_max_rad_s, q: [[0.0; N]; 4] };
+        let mut lanes = Self { params, gamma: params.gamma().min(1.0), half_omega_max_rad_s: 0.5 * params.omega_max_rad_s, q: [[0.0; N]; 4], q0: [[0.0; N]; 4] };
         for (lane, q0) in q0_earth_sensor.iter().enumerate() {
-            lanes.reset(lane, *q0);
+            lanes.set_orientation(lane, *q0);
         }
+        lanes.q0 = lanes.q;
         lanes
+    }
+
+    /// Each lane's state, as the scalar filter's.
+    pub fn state(&self) -> Vec<PaperAttitudeState> {
+        let q = &self.q;
+        (0..N).map(|l| PaperAttitudeState { q_earth_sensor: [q[0][l], q[1][l], q[2][l], q[3][l]] }).collect()
+    }
+
+    /// Sets every lane's state (`N` of them).
+    pub fn set_state(&mut self, lanes: &[PaperAttitudeState]) -> Result<(), OrientationError> {
+        if lanes.len() != N {
+            return Err(OrientationError::StateMismatch(format!("{} lanes' states for {N} lanes", lanes.len())));
+        }
+        for (l, s) in lanes.iter().enumerate() {
+            for (c, v) in s.q_earth_sensor.iter().enumerate() {
+                self.q[c][l] = *v;
+            }
+        }
+        Ok(())
+    }
+
+    /// Every lane back to the orientation it was built with.
+    pub fn reset(&mut self) {
+        self.q = self.q0;
     }
 
     pub fn params(&self) -> &PaperAttitudeParams {
@@ -94,7 +122,7 @@ impl<const N: usize> PaperLanes<N> {
     }
 
     /// Restarts one lane from a given orientation.
-    pub fn reset(&mut self, lane: usize, q_earth_sensor: UnitQuaternion<f64>) {
+    pub fn set_orientation(&mut self, lane: usize, q_earth_sensor: UnitQuaternion<f64>) {
         let q = q_earth_sensor.quaternion();
         [self.q[0][lane], self.q[1][lane], self.q[2][lane], self.q[3][lane]] = [q.w, q.i, q.j, q.k];
     }

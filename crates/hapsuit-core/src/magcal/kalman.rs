@@ -41,6 +41,7 @@
 //! paper mode.
 
 use nalgebra::{Matrix4, Vector3, Vector4};
+use serde::{Deserialize, Serialize};
 
 /// How the measurement noise R follows the gyroscope rate (module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -108,6 +109,24 @@ const P_INDEX: [[usize; 4]; 4] = [[0, 1, 2, 3], [1, 4, 5, 6], [2, 5, 7, 8], [3, 
 /// Where P_kk is in `HardIronKalman::p`.
 const P_DIAGONAL: [usize; 4] = [0, 4, 7, 9];
 
+/// [`HardIronKalman`]'s state (VQF's `getState`/`setState`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HardIronKalmanState {
+    /// The offset c [µT] and k = ‖c‖² − R_B² [µT²].
+    pub offset_ut: [f64; 3],
+    pub k_ut2: f64,
+    /// P's upper triangle row by row, P00 P01 P02 P03 P11 P12 P13 P22 P23 P33 [µT², µT³, µT⁴ as
+    /// the entries pair c and k].
+    pub covariance_upper: [f64; 10],
+    /// The prior has been set from a first reading.
+    pub started: bool,
+    /// `converged()` as of the last change.
+    pub converged: bool,
+    /// Readings that updated the estimate.
+    pub updates: u64,
+}
+
 /// The calibration's state: estimate x = (c, k), covariance P, counters.
 #[derive(Clone, Debug)]
 pub struct HardIronKalman {
@@ -141,9 +160,33 @@ impl HardIronKalman {
         (self.offset_ut().norm_squared() - self.x[3]).max(0.0).sqrt()
     }
 
-    /// The state (c_x, c_y, c_z, k) and its covariance P (units µT, µT²; µT², µT³, µT⁴).
-    pub fn state(&self) -> (Vector4<f64>, Matrix4<f64>) {
+    /// The estimate (c_x, c_y, c_z, k) and its covariance P (units µT, µT²; µT², µT³, µT⁴).
+    pub fn estimate(&self) -> (Vector4<f64>, Matrix4<f64>) {
         (self.x, Matrix4::from_fn(|i, j| self.p[P_INDEX[i][j]]))
+    }
+
+    pub fn state(&self) -> HardIronKalmanState {
+        let x = &self.x;
+        HardIronKalmanState {
+            offset_ut: [x[0], x[1], x[2]],
+            k_ut2: x[3],
+            covariance_upper: self.p,
+            started: self.started,
+            converged: self.converged,
+            updates: self.updates,
+        }
+    }
+
+    pub fn set_state(&mut self, s: &HardIronKalmanState) {
+        let [cx, cy, cz] = s.offset_ut;
+        self.x = Vector4::new(cx, cy, cz, s.k_ut2);
+        self.p = s.covariance_upper;
+        (self.started, self.converged, self.updates) = (s.started, s.converged, s.updates);
+    }
+
+    /// Back to no reading (VQF's `resetState`).
+    pub fn reset(&mut self) {
+        *self = Self::new(self.params);
     }
 
     /// Every offset component's standard deviation is below `converged_ut`, and the implied

@@ -9,5 +9,5 @@
 pub mod kalman;
 pub mod sphere_fit;
 
-pub use kalman::{HardIronKalman, MagCalParams, RateLaw};
+pub use kalman::{HardIronKalman, HardIronKalmanState, MagCalParams, RateLaw};
 pub use sphere_fit::{fit_sphere, SphereFit, SphereFitParams};

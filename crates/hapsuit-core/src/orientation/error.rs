@@ -14,4 +14,6 @@ pub enum OrientationError {
     LengthMismatch { what: &'static str, got: usize, expected: usize },
     #[error("the time step must be positive and finite, got {0} s")]
     BadTimeStep(f64),
+    #[error("the state does not fit this estimator: {0}")]
+    StateMismatch(String),
 }

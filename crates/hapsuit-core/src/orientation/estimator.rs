@@ -2,21 +2,30 @@
 //! pipeline, the batch path and Python hold any method alike without boxing.
 
 use nalgebra::{UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
 
 use super::batch::{run_batch, BatchInput};
 use super::diagnostics::Diagnostics;
 use super::error::OrientationError;
 use super::method::Method;
-use super::paper::{PaperEstimator, PaperParams};
+use super::paper::{PaperEstimator, PaperEstimatorState, PaperParams};
 use super::params::{ParamSet, Params};
 use super::OrientationEstimator;
-use crate::attitude::hapsuit::{HapsuitFilter, HapsuitParams};
+use crate::attitude::hapsuit::{HapsuitFilter, HapsuitParams, HapsuitState};
 
 /// An estimator of any method.
 #[derive(Clone, Debug)]
 pub enum Estimator {
     Paper(PaperEstimator),
     Hapsuit(HapsuitFilter),
+}
+
+/// An estimator's state, tagged by its method (`{"method": "hapsuit", ...}`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "lowercase")]
+pub enum EstimatorState {
+    Paper(PaperEstimatorState),
+    Hapsuit(HapsuitState),
 }
 
 /// The estimator of `method` with `params` set over its defaults; an unknown parameter name or a
@@ -33,6 +42,33 @@ impl Estimator {
         match self {
             Estimator::Paper(_) => Method::Paper,
             Estimator::Hapsuit(_) => Method::Hapsuit,
+        }
+    }
+
+    /// The state (VQF's `getState`): everything that changes per sample.
+    pub fn state(&self) -> EstimatorState {
+        match self {
+            Estimator::Paper(e) => EstimatorState::Paper(e.state()),
+            Estimator::Hapsuit(e) => EstimatorState::Hapsuit(e.state()),
+        }
+    }
+
+    /// Continues from `s` (VQF's `setState`): another estimator's state, of this method and these
+    /// parameters; the next samples give what they give that one, to the bit.
+    pub fn set_state(&mut self, s: &EstimatorState) -> Result<(), OrientationError> {
+        match (self, s) {
+            (Estimator::Paper(e), EstimatorState::Paper(s)) => e.set_state(s),
+            (Estimator::Hapsuit(e), EstimatorState::Hapsuit(s)) => {
+                e.set_state(s);
+                Ok(())
+            }
+            (e, s) => {
+                let got = match s {
+                    EstimatorState::Paper(_) => Method::Paper,
+                    EstimatorState::Hapsuit(_) => Method::Hapsuit,
+                };
+                Err(OrientationError::StateMismatch(format!("a {got} state for a {} estimator", e.method())))
+            }
         }
     }
 

@@ -24,9 +24,9 @@ pub mod params;
 pub use batch::{run_batch, BatchInput};
 pub use diagnostics::{Diagnostics, MagCalDiagnostics};
 pub use error::OrientationError;
-pub use estimator::{build, Estimator};
+pub use estimator::{build, Estimator, EstimatorState};
 pub use method::Method;
-pub use paper::{PaperEstimator, PaperParams};
+pub use paper::{PaperEstimator, PaperEstimatorState, PaperParams};
 pub use params::{ParamInfo, ParamSet, ParamValue, Params};
 
 /// An online orientation estimator of one IMU: magnetometer calibration (where the method has

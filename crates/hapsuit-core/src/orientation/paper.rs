@@ -10,11 +10,12 @@
 //!   with the magnetometer's heading when there is one.
 
 use nalgebra::{UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
 
 use crate::attitude::init::initial_orientation;
-use crate::attitude::{PaperAttitude, PaperAttitudeParams};
+use crate::attitude::{PaperAttitude, PaperAttitudeParams, PaperAttitudeState};
 use crate::frames::quat_to_wxyz;
-use crate::magcal::{HardIronKalman, MagCalParams, RateLaw};
+use crate::magcal::{HardIronKalman, HardIronKalmanState, MagCalParams, RateLaw};
 
 use super::batch::BatchInput;
 use super::diagnostics::{Diagnostics, MagCalDiagnostics};
@@ -83,6 +84,23 @@ impl ParamSet for PaperParams {
     }
 }
 
+/// [`PaperEstimator`]'s state: the attitude filter's, the calibration's (None when it is off),
+/// the start-up and the counters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperEstimatorState {
+    pub attitude: PaperAttitudeState,
+    pub mag_cal: Option<HardIronKalmanState>,
+    /// The orientation has been set from a first accelerometer direction (or `set_orientation`).
+    pub initialised: bool,
+    /// Samples fed, and those whose accelerometer or magnetometer reading had no direction.
+    pub samples: u64,
+    pub acc_rejected: u64,
+    pub mag_rejected: u64,
+    /// Readings the calibration did not use (R = ∞).
+    pub skipped_slow: u64,
+}
+
 /// The paper's method, online.
 #[derive(Clone, Debug)]
 pub struct PaperEstimator {
@@ -109,6 +127,38 @@ impl PaperEstimator {
     /// The calibration, when it is on.
     pub fn mag_cal(&self) -> Option<&HardIronKalman> {
         self.mag_cal.as_ref()
+    }
+
+    pub fn state(&self) -> PaperEstimatorState {
+        PaperEstimatorState {
+            attitude: self.attitude.state(),
+            mag_cal: self.mag_cal.as_ref().map(HardIronKalman::state),
+            initialised: self.initialised,
+            samples: self.diag.samples,
+            acc_rejected: self.diag.acc_rejected,
+            mag_rejected: self.diag.mag_rejected,
+            skipped_slow: self.skipped_slow,
+        }
+    }
+
+    /// Continues from `s`, another estimator's state of these parameters (a calibration's state
+    /// needs the calibration on, and the other way round).
+    pub fn set_state(&mut self, s: &PaperEstimatorState) -> Result<(), OrientationError> {
+        match (self.mag_cal.as_mut(), &s.mag_cal) {
+            (Some(cal), Some(c)) => cal.set_state(c),
+            (None, None) => {}
+            (on, _) => {
+                let on = if on.is_some() { "on" } else { "off" };
+                return Err(OrientationError::StateMismatch(format!("the magnetometer calibration is {on} here, not in the state")));
+            }
+        }
+        self.attitude.set_state(&s.attitude);
+        self.initialised = s.initialised;
+        self.diag.samples = s.samples;
+        self.diag.acc_rejected = s.acc_rejected;
+        self.diag.mag_rejected = s.mag_rejected;
+        self.skipped_slow = s.skipped_slow;
+        Ok(())
     }
 }
 
@@ -147,7 +197,7 @@ impl PaperEstimator {
         self.diag.samples += 1;
         if !self.initialised {
             if let Some(q0) = initial_orientation(acc_m_s2, mag_cal_ut) {
-                self.attitude.reset(q0);
+                self.attitude.set_orientation(q0);
                 self.initialised = true;
             }
         }
@@ -188,7 +238,7 @@ impl OrientationEstimator for PaperEstimator {
     }
 
     fn set_orientation(&mut self, q_earth_sensor: &UnitQuaternion<f64>) {
-        self.attitude.reset(*q_earth_sensor);
+        self.attitude.set_orientation(*q_earth_sensor);
         self.initialised = true;
     }
 
@@ -199,7 +249,7 @@ impl OrientationEstimator for PaperEstimator {
     fn diagnostics(&self) -> Diagnostics {
         let mut d = self.diag.clone();
         d.mag_cal = self.mag_cal.as_ref().map(|cal| {
-            let (x, p) = cal.state();
+            let (x, p) = cal.estimate();
             MagCalDiagnostics {
                 offset_ut: cal.offset_ut().into(),
                 field_strength_ut: cal.field_strength_ut(),

@@ -46,7 +46,7 @@ pub fn magcal_progress(estimator: &Estimator) -> Option<f64> {
             if cal.updates() == 0 {
                 return Some(0.0);
             }
-            let (_, p) = cal.state();
+            let (_, p) = cal.estimate();
             let sigma_ut = p[(0, 0)].max(p[(1, 1)]).max(p[(2, 2)]).max(0.0).sqrt();
             let (prior, done) = (cal.params().offset_prior_ut, cal.params().converged_ut);
             Some(((prior / sigma_ut).ln() / (prior / done).ln()).clamp(0.0, 0.99))

@@ -17,9 +17,20 @@
 //! estimate converges more slowly than τ.
 
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 use super::lowpass::Smoothing;
 use super::params::HapsuitParams;
+
+/// [`GyroBias`]'s state.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GyroBiasState {
+    /// The estimate [rad/s], sensor frame.
+    pub bias_rad_s: [f64; 3],
+    /// Rest samples taken so far (the first ones are averaged).
+    pub rest_samples: f64,
+}
 
 #[derive(Clone, Debug)]
 pub struct GyroBias {
@@ -40,6 +51,15 @@ impl GyroBias {
             tau_motion_s: p.tau_bias_motion_s,
             max_motion_rad_s: p.bias_max_motion_rad_s,
         }
+    }
+
+    pub fn state(&self) -> GyroBiasState {
+        GyroBiasState { bias_rad_s: self.bias_rad_s.into(), rest_samples: self.rest_samples }
+    }
+
+    pub fn set_state(&mut self, s: &GyroBiasState) {
+        self.bias_rad_s = s.bias_rad_s.into();
+        self.rest_samples = s.rest_samples;
     }
 
     /// The current estimate [rad/s], sensor frame.

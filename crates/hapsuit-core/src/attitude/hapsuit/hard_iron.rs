@@ -36,6 +36,7 @@
 //!   sensor has turned enough (`hard_iron_excitation_min`) for b and h to be found together.
 
 use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
 
 use super::lowpass::Smoothing;
 use super::params::HapsuitParams;
@@ -67,6 +68,41 @@ impl FitSums {
     fn zero() -> Self {
         Self { w: 0.0, m: Matrix3::zeros(), u: Vector3::zeros(), v: Vector3::zeros(), q: 0.0 }
     }
+}
+
+/// [`HardIron`]'s state: the fit's running sums (module docs), the accepted model, the mode.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HardIronState {
+    /// W = Σw, M = Σw R_k (rows), u = Σw R_k m_k [µT], v = Σw m_k [µT], q = Σw |m_k|² [µT²].
+    pub sum_w: f64,
+    pub sum_r_inertial_sensor: [[f64; 3]; 3],
+    pub sum_r_mag_ut: [f64; 3],
+    pub sum_mag_ut: [f64; 3],
+    pub sum_mag_sq_ut2: f64,
+    /// The accepted offset b [µT], sensor frame, and the one tracking holds it to.
+    pub offset_ut: [f64; 3],
+    pub offset_prior_ut: [f64; 3],
+    /// The accepted field h [µT], inertial frame, and the one a relearning holds it to.
+    pub field_inertial_ut: [f64; 3],
+    pub field_prior_inertial_ut: [f64; 3],
+    /// The model has had its first reading.
+    pub started: bool,
+    /// Still in the first learning; it has accepted an offset; relearning.
+    pub first: bool,
+    pub learned: bool,
+    pub relearning: bool,
+    /// How long the readings have been disturbed [s], and since the last solve [s].
+    pub disturbed_s: f64,
+    pub since_solve_s: f64,
+    /// The last fit's smallest and middle eigenvalue of I − M̄ᵀM̄, and the largest middle one a
+    /// first-learning fit was accepted with.
+    pub excitation: f64,
+    pub turned: f64,
+    pub best_turned: f64,
+    /// The last fit's RMS residual [µT], and whether it explained its data.
+    pub fit_rms_ut: f64,
+    pub fit_consistent: bool,
 }
 
 /// The online calibration: running sums, accepted model, mode and diagnostics.
@@ -127,6 +163,47 @@ impl HardIron {
             relearn_s: p.hard_iron_relearn_s,
             excitation_min: p.hard_iron_excitation_min,
         }
+    }
+
+    pub fn state(&self) -> HardIronState {
+        let s = &self.sums;
+        HardIronState {
+            sum_w: s.w,
+            sum_r_inertial_sensor: std::array::from_fn(|i| std::array::from_fn(|j| s.m[(i, j)])),
+            sum_r_mag_ut: s.u.into(),
+            sum_mag_ut: s.v.into(),
+            sum_mag_sq_ut2: s.q,
+            offset_ut: self.offset_ut.into(),
+            offset_prior_ut: self.offset_prior_ut.into(),
+            field_inertial_ut: self.field_inertial_ut.into(),
+            field_prior_inertial_ut: self.field_prior_inertial_ut.into(),
+            started: self.started,
+            first: self.first,
+            learned: self.learned,
+            relearning: self.relearning,
+            disturbed_s: self.disturbed_s,
+            since_solve_s: self.since_solve_s,
+            excitation: self.excitation,
+            turned: self.turned,
+            best_turned: self.best_turned,
+            fit_rms_ut: self.fit_rms_ut,
+            fit_consistent: self.fit_consistent,
+        }
+    }
+
+    pub fn set_state(&mut self, s: &HardIronState) {
+        let m = &s.sum_r_inertial_sensor;
+        self.sums = FitSums { w: s.sum_w, m: Matrix3::from_fn(|i, j| m[i][j]), u: s.sum_r_mag_ut.into(), v: s.sum_mag_ut.into(), q: s.sum_mag_sq_ut2 };
+        self.offset_ut = s.offset_ut.into();
+        self.offset_prior_ut = s.offset_prior_ut.into();
+        self.field_inertial_ut = s.field_inertial_ut.into();
+        self.field_prior_inertial_ut = s.field_prior_inertial_ut.into();
+        // The rejection bound follows from the accepted field, as `update` and `solve` set it.
+        self.residual_max_sq_ut2 = (self.residual_max * self.residual_max) * self.field_inertial_ut.norm_squared();
+        (self.started, self.first, self.learned, self.relearning) = (s.started, s.first, s.learned, s.relearning);
+        (self.disturbed_s, self.since_solve_s) = (s.disturbed_s, s.since_solve_s);
+        (self.excitation, self.turned, self.best_turned) = (s.excitation, s.turned, s.best_turned);
+        (self.fit_rms_ut, self.fit_consistent) = (s.fit_rms_ut, s.fit_consistent);
     }
 
     /// The accepted hard-iron offset b [µT], sensor frame (zero when calibration is off).

@@ -8,9 +8,22 @@
 //! magnetometer never tilts the estimate.
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::frames::{quat_from_wxyz_exact, quat_to_wxyz_exact};
 
 use super::lowpass::Smoothing;
 use super::params::HapsuitParams;
+
+/// [`Heading`]'s state.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeadingState {
+    /// T → E, about z [w, x, y, z].
+    pub q_earth_tilt: [f64; 4],
+    /// Readings so far (the first ones are averaged).
+    pub mag_readings: f64,
+}
 
 #[derive(Clone, Debug)]
 pub struct Heading {
@@ -28,6 +41,15 @@ impl Heading {
             recovery: Smoothing::new(p.tau_mag_recovery_s),
             readings: 0.0,
         }
+    }
+
+    pub fn state(&self) -> HeadingState {
+        HeadingState { q_earth_tilt: quat_to_wxyz_exact(&self.q_earth_tilt), mag_readings: self.readings }
+    }
+
+    pub fn set_state(&mut self, s: &HeadingState) {
+        self.q_earth_tilt = quat_from_wxyz_exact(&s.q_earth_tilt);
+        self.readings = s.mag_readings;
     }
 
     /// T → E: the heading rotation, about z.

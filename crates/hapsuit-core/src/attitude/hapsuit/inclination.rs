@@ -24,12 +24,27 @@
 //! caller at a lower rate (`filter` per sample, `correct` per correction step).
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
 
-use super::lowpass::{Lowpass2, Smoothing};
+use super::lowpass::{Lowpass2, Lowpass2State, Smoothing};
+use crate::frames::{quat_from_wxyz_exact, quat_to_wxyz_exact};
 use super::params::HapsuitParams;
 
 /// An axis at this share of the full scale is saturated (`HapsuitParams::acc_range_m_s2`).
 const SATURATION_SHARE: f64 = 0.99;
+
+/// [`Inclination`]'s state (its time constant follows the filter's `recovering`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InclinationState {
+    /// The accelerometer low-passed in the inertial frame [m/s²].
+    pub acc_lp_inertial_m_s2: Lowpass2State,
+    /// I → T [w, x, y, z].
+    pub q_tilt_inertial: [f64; 4],
+    /// The first correction has been made.
+    pub started: bool,
+    pub saturated_since_correction: bool,
+}
 
 #[derive(Clone, Debug)]
 pub struct Inclination {
@@ -57,6 +72,24 @@ impl Inclination {
             tau_acc_recovery_s: p.tau_acc_recovery_s,
             quiet: Smoothing::new(p.tau_acc_quiet_s),
         }
+    }
+
+    pub fn state(&self) -> InclinationState {
+        InclinationState {
+            acc_lp_inertial_m_s2: self.acc_lp_inertial.state(),
+            q_tilt_inertial: quat_to_wxyz_exact(&self.q_tilt_inertial),
+            started: self.started,
+            saturated_since_correction: self.saturated_since_correction,
+        }
+    }
+
+    /// Takes `s`, low-passing with the recovery time constant when `recovering`.
+    pub fn set_state(&mut self, s: &InclinationState, recovering: bool) {
+        let tau_s = if recovering { self.tau_acc_recovery_s } else { self.tau_acc_s };
+        self.acc_lp_inertial.set_state(&s.acc_lp_inertial_m_s2, tau_s);
+        self.q_tilt_inertial = quat_from_wxyz_exact(&s.q_tilt_inertial);
+        self.started = s.started;
+        self.saturated_since_correction = s.saturated_since_correction;
     }
 
     /// Takes the accelerometer's full scale from `p.acc_range_m_s2`.

@@ -2,6 +2,7 @@
 //! same at any sample rate (and across a changing step).
 
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 /// The smoothing factor α = 1 − e^(−Δt/τ) of a first-order low-pass, cached for the last step:
 /// the exponential is computed only when Δt changes.
@@ -51,6 +52,30 @@ impl Lowpass1 {
         self.state = Some(y);
         y
     }
+
+    /// The filtered value, in the input's unit (None before the first input): the state.
+    pub fn value(&self) -> Option<[f64; 3]> {
+        self.state.map(Into::into)
+    }
+
+    /// Sets the state `value` returns.
+    pub fn set_value(&mut self, value: Option<[f64; 3]>) {
+        self.state = value.map(Vector3::from);
+    }
+}
+
+/// [`Lowpass2`]'s state, in the input's unit: the output y and the delay line z1, z2 (direct
+/// form II transposed); its coefficients follow from τ and the next step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Lowpass2State {
+    pub y: [f64; 3],
+    pub z1: [f64; 3],
+    pub z2: [f64; 3],
+    /// It has had its first input.
+    pub started: bool,
+    /// τ changed: the delay line is settled to y at the next step.
+    pub resteady: bool,
 }
 
 /// A second-order Butterworth low-pass of a 3-vector with cut-off f_c = √2/(2πτ), so its
@@ -134,6 +159,18 @@ impl Lowpass2 {
     /// The last output (zero before the first input).
     pub fn value(&self) -> Vector3<f64> {
         self.y
+    }
+
+    pub fn state(&self) -> Lowpass2State {
+        Lowpass2State { y: self.y.into(), z1: self.z1.into(), z2: self.z2.into(), started: self.started, resteady: self.resteady }
+    }
+
+    /// Takes `s` with time constant `tau_s` (the coefficients are computed afresh at the next step).
+    pub fn set_state(&mut self, s: &Lowpass2State, tau_s: f64) {
+        self.tau_s = tau_s;
+        self.dt_s = f64::NAN;
+        (self.y, self.z1, self.z2) = (s.y.into(), s.z1.into(), s.z2.into());
+        (self.started, self.resteady) = (s.started, s.resteady);
     }
 
     /// Feeds one sample and returns the filtered value (direct form II transposed; b1 = 2·b0,

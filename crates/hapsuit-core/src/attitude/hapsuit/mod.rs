@@ -24,11 +24,14 @@ pub mod inclination;
 pub mod lowpass;
 pub mod params;
 pub mod rest;
+pub mod state;
 pub mod strapdown;
 
 use nalgebra::{UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
 
 pub use params::HapsuitParams;
+pub use state::HapsuitState;
 
 use crate::orientation::{Diagnostics, OrientationEstimator};
 use crate::frames::GRAVITY_M_S2;
@@ -42,7 +45,8 @@ const CORRECTION_PERIOD_S: f64 = 0.01;
 
 /// What the filter did with its inputs (counts since it was built, and the last sample), and the
 /// state of its estimates: the diagnostics that show when each input was rejected.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HapsuitDiagnostics {
     /// Samples detected at rest.
     pub rest_samples: u64,
@@ -280,7 +284,8 @@ impl OrientationEstimator for HapsuitFilter {
         self.update_q_earth_inertial();
     }
 
-    /// Back to a new filter of its parameters (the full scales it was told among them).
+    /// Back to a new filter of its parameters (the full scales it was told among them): VQF's
+    /// `resetState`.
     fn reset(&mut self) {
         *self = Self::new(self.params);
     }

@@ -5,6 +5,7 @@
 //! which the accelerometer test catches.
 
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 use super::lowpass::Lowpass1;
 use crate::frames::GRAVITY_M_S2;
@@ -27,6 +28,17 @@ pub struct RestParams {
     pub gravity_tol_m_s2: f64,
     /// All of these, for at least this long [s].
     pub min_s: f64,
+}
+
+/// [`RestDetector`]'s state.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RestState {
+    /// The low-passed gyroscope [rad/s] and accelerometer [m/s²] (None before the first sample).
+    pub gyr_lp_rad_s: Option<[f64; 3]>,
+    pub acc_lp_m_s2: Option<[f64; 3]>,
+    /// How long every test has passed [s].
+    pub still_s: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -79,6 +91,18 @@ impl RestDetector {
     pub fn at_rest(&self) -> bool {
         // Less a nanosecond: n samples of dt make n·dt in floating point either side of it.
         self.still_s >= self.min_s - 1e-9
+    }
+
+    pub fn state(&self) -> RestState {
+        RestState { gyr_lp_rad_s: self.gyr_lp.value(), acc_lp_m_s2: self.acc_lp.value(), still_s: self.still_s }
+    }
+
+    pub fn set_state(&mut self, s: &RestState) {
+        self.gyr_lp.set_value(s.gyr_lp_rad_s);
+        self.acc_lp.set_value(s.acc_lp_m_s2);
+        // `update` keeps the gyroscope's low-pass output beside it (zero before the first sample).
+        self.gyr_lp_rad_s = s.gyr_lp_rad_s.map_or_else(Vector3::zeros, Vector3::from);
+        self.still_s = s.still_s;
     }
 
     /// The low-passed gyroscope [rad/s]: at rest, the bias plus noise averaged over `tau_s`.
