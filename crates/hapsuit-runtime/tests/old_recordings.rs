@@ -63,7 +63,10 @@ fn a_recording_made_before_replays_to_the_same_estimates() {
     let out = std::env::temp_dir().join(format!("hapsuit-old-recording-{}.mcap", std::process::id()));
     let rep = replay(&fixture(), SuitKey::from_bytes([3; 32]), &ReplayOptions { method: None, out: out.clone() }, &mut |_, _| {}).unwrap();
     assert!(rep.complete && rep.note.is_none(), "{:?}", rep.note);
-    assert!(rep.params_warning.is_none(), "{:?}", rep.params_warning);
+    // It predates the live calibration's stillness by the core's rest detector: those
+    // thresholds are the defaults. Its calibration was loaded, not captured, so nothing moves.
+    let warning = rep.params_warning.as_deref().unwrap_or_default();
+    assert!(warning.ends_with("taken as their defaults (the replay may differ for that reason): calibration.still_detector"), "{warning}");
     assert_eq!(rep.ticks, 450);
     // Measured when made: 3150 sensor quaternions, 800 joint-angle and 800 wrist rows, 8 robot
     // commands, every one equal (max |Δ| 0). A change meant to alter the estimates (a filter's

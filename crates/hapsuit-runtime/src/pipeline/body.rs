@@ -45,6 +45,7 @@ mod tests {
     use hapsuit_core::arm::BodySolverParams;
     use hapsuit_core::arm::{BodySolver, SensorTrack};
     use hapsuit_core::orientation::{build, Method, Params};
+    use crate::pipeline::calibrate::LiveCalibrationParams;
     use hapsuit_proto::ImuSample;
     use nalgebra::Vector3;
 
@@ -56,7 +57,7 @@ mod tests {
     #[test]
     fn agrees_with_the_batch_solver() {
         let mut sensors: [SensorFilter; 7] =
-            std::array::from_fn(|_| SensorFilter::new(build(Method::Hapsuit, &Params::new()).unwrap()));
+            std::array::from_fn(|_| SensorFilter::new(build(Method::Hapsuit, &Params::new()).unwrap(), &LiveCalibrationParams::still_default()));
         let segs = chain(Side::Left);
         let cal = Calibration {
             heading_rad: 0.3,

@@ -70,6 +70,7 @@ pub fn magcal_progress(estimator: &Estimator) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::pipeline::calibrate::LiveCalibrationParams;
     use hapsuit_core::orientation::{build, Method, OrientationEstimator, Params};
     use nalgebra::{UnitQuaternion, Vector3};
 
@@ -126,8 +127,8 @@ mod tests {
     fn the_sensors_keep_their_best_progress() {
         use hapsuit_proto::ImuSample;
         let est = build(Method::Hapsuit, &Params::new()).unwrap();
-        let mut sensors: [SensorFilter; 7] = std::array::from_fn(|_| SensorFilter::new(est.clone()));
-        sensors[1] = SensorFilter::new(build(Method::Hapsuit, &Params::new().with("hard_iron_enabled", false)).unwrap());
+        let mut sensors: [SensorFilter; 7] = std::array::from_fn(|_| SensorFilter::new(est.clone(), &LiveCalibrationParams::still_default()));
+        sensors[1] = SensorFilter::new(build(Method::Hapsuit, &Params::new().with("hard_iron_enabled", false)).unwrap(), &LiveCalibrationParams::still_default());
         let mut progress = MagcalProgress::default();
         let start = progress.update(&sensors);
         assert_eq!(start[1], None);

@@ -1,8 +1,10 @@
 //! One IMU's online estimate: its samples, as they arrive, through the core's orientation
 //! estimator (magnetometer calibration and attitude filter of the chosen method), each sample's
 //! board time mapped onto the pipeline clock. Keeps the newest two estimates for the body solver's
-//! interpolation, and flags a disturbed magnetic field.
+//! interpolation, tells whether the sensor is still (the core's rest detector, for the live
+//! calibration), and flags a disturbed magnetic field.
 
+use hapsuit_core::attitude::hapsuit::rest::{RestDetector, RestParams};
 use hapsuit_core::orientation::{Estimator, OrientationEstimator};
 use hapsuit_proto::{AccelRange, GyroRange, ImuSample, ImuSettings};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -30,8 +32,9 @@ pub struct SensorFilter {
     last_board_us: Option<u64>,
     pub previous: Option<Estimate>,
     pub newest: Option<Estimate>,
-    /// The newest sample's gyroscope norm [rad/s] (the calibration's stillness test).
-    pub gyr_norm_rad_s: f64,
+    /// The sensor is still as of the newest sample (the calibration's stillness test).
+    pub still: bool,
+    rest: RestDetector,
     /// The newest magnetometer reading was overflowing or out of [`MAG_UNDISTURBED_UT`].
     pub mag_disturbed: bool,
     pub mag_norm_ut: Option<f64>,
@@ -41,13 +44,15 @@ pub struct SensorFilter {
 }
 
 impl SensorFilter {
-    pub fn new(estimator: Estimator) -> Self {
+    /// A sensor's filter, `still` by the rest detector of `still` (`LiveCalibrationParams::still`).
+    pub fn new(estimator: Estimator, still: &RestParams) -> Self {
         Self {
             estimator,
             last_board_us: None,
             previous: None,
             newest: None,
-            gyr_norm_rad_s: 0.0,
+            still: false,
+            rest: RestDetector::new(still),
             mag_disturbed: false,
             mag_norm_ut: None,
             samples: 0,
@@ -78,10 +83,15 @@ impl SensorFilter {
             None => 0.01,
         };
         self.last_board_us = Some(sample.t_us);
-        let gyr = Vector3::from(sample.gyr_rad_s);
+        let (gyr, acc) = (Vector3::from(sample.gyr_rad_s), Vector3::from(sample.acc_m_s2));
         let mag = sample.mag_ut.map(Vector3::from);
-        self.estimator.update(&gyr, &Vector3::from(sample.acc_m_s2), mag.as_ref(), dt_s);
-        self.gyr_norm_rad_s = gyr.norm();
+        self.estimator.update(&gyr, &acc, mag.as_ref(), dt_s);
+        self.still = if acc.iter().all(|v| v.is_finite()) {
+            self.rest.update(&gyr, &acc, dt_s)
+        } else {
+            self.rest.interrupt();
+            false
+        };
         if sample.mag_overflow {
             self.mag_disturbed = true;
             self.mag_norm_ut = None;
@@ -96,9 +106,11 @@ impl SensorFilter {
         true
     }
 
-    /// Forget the stream (a board restarted): the next sample starts over.
+    /// Forget the stream (a board restarted): the next sample starts over, and so does stillness.
     pub fn restart(&mut self) {
         self.last_board_us = None;
+        self.rest.interrupt();
+        self.still = false;
     }
 
     /// The estimator, for its diagnostics (the wizard's magnetometer calibration progress).
@@ -110,7 +122,12 @@ impl SensorFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::pipeline::calibrate::LiveCalibrationParams;
     use hapsuit_core::orientation::{build, Method, Params};
+
+    fn filter() -> SensorFilter {
+        SensorFilter::new(build(Method::Hapsuit, &Params::new()).unwrap(), &LiveCalibrationParams::still_default())
+    }
 
     fn sample(t_us: u64, mag_ut: Option<[f64; 3]>) -> ImuSample {
         ImuSample { t_us, gyr_rad_s: [0.0, 0.0, 0.5], acc_m_s2: [0.0, 0.0, 9.81], mag_ut, temp_c: 20.0, mag_overflow: false }
@@ -121,7 +138,7 @@ mod tests {
     #[test]
     fn the_packets_full_scale_decides_what_is_clipped() {
         let unknown = |gyro_range: GyroRange| {
-            let mut f = SensorFilter::new(build(Method::Hapsuit, &Params::new()).unwrap());
+            let mut f = filter();
             f.set_full_scale(&ImuSettings { gyro_range, ..ImuSettings::default() });
             let rate = GyroRange::Dps250.range_rad_s();
             for k in 0..3u64 {
@@ -136,7 +153,7 @@ mod tests {
 
     #[test]
     fn repeated_samples_are_skipped_and_the_field_is_watched() {
-        let mut f = SensorFilter::new(build(Method::Hapsuit, &Params::new()).unwrap());
+        let mut f = filter();
         assert!(f.feed(&sample(1_000, Some([20.0, 0.0, -40.0])), 5));
         assert!(!f.mag_disturbed);
         assert!(!f.feed(&sample(1_000, None), 6));
@@ -146,8 +163,25 @@ mod tests {
         assert_eq!(f.samples, 2);
         assert_eq!(f.previous.unwrap().t_us, 5);
         assert_eq!(f.newest.unwrap().t_us, 15);
-        assert!((f.gyr_norm_rad_s - 0.5).abs() < 1e-12);
+        assert!(!f.still, "turning at 0.5 rad/s");
         f.restart();
         assert!(f.feed(&sample(10, None), 20));
+    }
+
+    /// Still by the core's rest detector (`LiveCalibrationParams::still_default`): a sensor at
+    /// rest (its bias only) from its 10th sample (0.1 s) on, one turning steadily at 0.2 rad/s
+    /// never (the rate's own limit, 0.15 rad/s: the low-pass tests alone would pass it), and a
+    /// restart starts the stillness over.
+    #[test]
+    fn stillness_is_the_core_rest_detector_s() {
+        let run = |f: &mut SensorFilter, gyr_rad_s: [f64; 3], t0_us: u64| -> Vec<bool> {
+            (0..30).map(|k| f.feed(&ImuSample { gyr_rad_s, ..sample(t0_us + 10_000 * k, None) }, 0) && f.still).collect()
+        };
+        let mut f = filter();
+        let bias = [0.02, -0.01, 0.03];
+        assert_eq!(run(&mut f, bias, 1_000).iter().position(|s| *s), Some(9));
+        f.restart();
+        assert_eq!(run(&mut f, bias, 10).iter().position(|s| *s), Some(9), "after a restart");
+        assert!(run(&mut filter(), [0.0, 0.0, 0.2], 1_000).iter().all(|s| !s));
     }
 }

@@ -14,9 +14,12 @@
 //! `Debug` text in `debug` (ignored), and, in recordings from before force reflection, no
 //! `haptic_method` and `reflect` (the paper's coupling, the default reflection), and from before
 //! the gripper's holding force, `reflect.model_tau_s` instead of `hold_n`, `let_go_m` and
-//! `drift_recovery` (their defaults).
+//! `drift_recovery` (their defaults). Either format, from before the live calibration's
+//! stillness was the core's rest detector, has `calibration.still_rad_s` without
+//! `calibration.still_detector` (the detector's other thresholds: their defaults).
 
 use hapsuit_core::arm::{ArmModel, CalibrationParams, PoseCheckParams, Side};
+use hapsuit_core::attitude::hapsuit::rest::RestParams;
 use hapsuit_core::haptics::{CouplingMethod, FingerGripperMap, ReflectParams};
 use hapsuit_core::orientation::{ParamValue, Params};
 use hapsuit_core::timing::ClockSyncParams;
@@ -85,7 +88,10 @@ impl RunFile {
         let BoardClockParams { board_clock_bits, ping_interval_us, ping_timeout_us, sync } = board_clock;
         let ClockSyncParams { window_us, bucket_us, min_drift_span_us, max_drift_ppm, max_round_trip_us } = *sync;
         let BoardStatsParams { sequence_bits, sequence_window, rate_window_us } = *stats;
-        let LiveCalibrationParams { warm_up_max_s, warm_up_motion_s, window_s, still_rad_s, pose_timeout_s, max_attempts, check, fit } = *calibration;
+        let LiveCalibrationParams { warm_up_max_s, warm_up_motion_s, window_s, still, pose_timeout_s, max_attempts, check, fit } = *calibration;
+        let RestParams { tau_s, gyr_rad_s, acc_m_s2, gyr_max_rad_s, gravity_tol_m_s2, min_s } = still;
+        // JSON has no ∞: a threshold that is no limit is written `null`.
+        let limit = |v: f64| v.is_finite().then_some(v);
         let PoseCheckParams { tolerance_deg } = check;
         let CalibrationParams { max_pose_misfit_deg } = fit;
         let arm = |a: &ArmModel| {
@@ -128,7 +134,8 @@ impl RunFile {
                 warm_up_max_s,
                 warm_up_motion_s,
                 window_s,
-                still_rad_s,
+                still_rad_s: gyr_max_rad_s,
+                still_detector: Some(StillFile { tau_s, gyr_rad_s: limit(gyr_rad_s), acc_m_s2: limit(acc_m_s2), gravity_tol_m_s2: limit(gravity_tol_m_s2), min_s }),
                 pose_timeout_s,
                 max_attempts,
                 pose_tolerance_deg: tolerance_deg,
@@ -214,6 +221,20 @@ impl RunFile {
                 }
             }
         };
+        // Recordings from before the live calibration's stillness test was the core's rest
+        // detector (either format) kept its rate limit alone; their replay takes the detector's
+        // other thresholds as the defaults, which moves their pose captures.
+        let d = LiveCalibrationParams::still_default();
+        let still = match &calibration.still_detector {
+            Some(f) => {
+                let limit = |v: Option<f64>| v.unwrap_or(f64::INFINITY);
+                RestParams { tau_s: f.tau_s, gyr_rad_s: limit(f.gyr_rad_s), acc_m_s2: limit(f.acc_m_s2), gyr_max_rad_s: calibration.still_rad_s, gravity_tol_m_s2: limit(f.gravity_tol_m_s2), min_s: f.min_s }
+            }
+            None => {
+                defaulted.push("calibration.still_detector");
+                RestParams { gyr_max_rad_s: calibration.still_rad_s, ..d }
+            }
+        };
         let mut filter = Params::new();
         for (name, v) in &filter_params {
             match *v {
@@ -259,7 +280,7 @@ impl RunFile {
                 warm_up_max_s: cal.warm_up_max_s,
                 warm_up_motion_s: cal.warm_up_motion_s,
                 window_s: cal.window_s,
-                still_rad_s: cal.still_rad_s,
+                still,
                 pose_timeout_s: cal.pose_timeout_s,
                 max_attempts: cal.max_attempts,
                 check: PoseCheckParams { tolerance_deg: cal.pose_tolerance_deg },

@@ -7,7 +7,7 @@
 //! - **N-, T-, F-pose**: a pose is captured — the mean orientation of every sensor over a window
 //!   of `window_s` — only once the person has moved since the prompt (movement in the warm-up
 //!   counts for the N-pose after it; the next pose differs by 90°, so holding one never fits
-//!   the next), is still, and holds a pose
+//!   the next), is still (the core's rest detector, [`LiveCalibrationParams::still_default`]), and holds a pose
 //!   that fits the one asked whatever the mountings ([`check_pose`](hapsuit_core::arm::check_pose): each sensor's turn from the
 //!   N-pose is the pose's, the F-pose facing the T-pose's heading). While the person moves it
 //!   waits. A pose not captured within `pose_timeout_s` of its prompt is asked again (after a
@@ -24,6 +24,8 @@
 //! beyond the protocol (retry, quick N-pose, load) `redo.rs`'s.
 
 use hapsuit_core::arm::{Calibration, CalibrationParams, Pose, PoseCheckParams, Segment};
+use hapsuit_core::attitude::hapsuit::rest::RestParams;
+use hapsuit_core::attitude::hapsuit::HapsuitParams;
 use nalgebra::UnitQuaternion;
 
 mod redo;
@@ -46,8 +48,9 @@ pub struct LiveCalibrationParams {
     pub warm_up_motion_s: f64,
     /// How long every sensor must be still in a fitting pose for it to be captured [s].
     pub window_s: f64,
-    /// A sensor is still below this gyroscope norm [rad/s].
-    pub still_rad_s: f64,
+    /// When a sensor is still: the core's rest detector (`SensorFilter::still`), with
+    /// [`LiveCalibrationParams::still_default`]'s thresholds.
+    pub still: RestParams,
     /// A pose not captured this long after its prompt is asked again [s].
     pub pose_timeout_s: f64,
     /// Prompts of one pose before the calibration is refused.
@@ -62,11 +65,34 @@ impl Default for LiveCalibrationParams {
             warm_up_max_s: 120.0,
             warm_up_motion_s: 20.0,
             window_s: 1.0,
-            still_rad_s: 0.15,
+            still: Self::still_default(),
             pose_timeout_s: 20.0,
             max_attempts: 3,
             check: PoseCheckParams::default(),
             fit: CalibrationParams::default(),
+        }
+    }
+}
+
+impl LiveCalibrationParams {
+    /// A person holds a pose still when the rate's norm stays below 0.15 rad/s (the raw rate: the
+    /// live filters' bias, up to the MPU-9250's 5 °/s, is in it) and the specific force within
+    /// the filter's `rest_acc_m_s2` (0.5 m/s²) of gravity (a swing or a bump is not a hold; an
+    /// accelerometer's ±3 % scale error passes), both for 0.1 s. As the offline smoother's
+    /// restart (`SmoothParams::REST`), without the low-pass tests of the filter's rest
+    /// (`HapsuitParams::rest`): a low-pass lags after a move, and with the filter's (τ 0.5 s,
+    /// 2 °/s, 0.5 m/s², 1.5 s) each pose was captured 1.6–4 s later on the simulated operator
+    /// (seeds 2, 5, 11: calibrated 5–7 s later), for a hold the capture's own window
+    /// (`window_s`) asks of the person anyway.
+    pub fn still_default() -> RestParams {
+        let filter = HapsuitParams::DEFAULT;
+        RestParams {
+            tau_s: filter.rest_tau_s,
+            gyr_rad_s: f64::INFINITY,
+            acc_m_s2: f64::INFINITY,
+            gyr_max_rad_s: 0.15,
+            gravity_tol_m_s2: filter.rest_acc_m_s2,
+            min_s: 0.1,
         }
     }
 }

@@ -20,7 +20,7 @@ impl LiveCalibration {
         if present.is_empty() {
             return;
         }
-        let turning = present.iter().any(|s| sensors[s.index()].gyr_norm_rad_s >= self.params.still_rad_s);
+        let turning = present.iter().any(|s| !sensors[s.index()].still);
         self.warm_up_moved |= turning;
         if turning {
             self.motion_us += dt_us;
@@ -72,7 +72,7 @@ impl LiveCalibration {
     }
 
     pub(super) fn capture(&mut self, now_us: i64, sensors: &[SensorFilter; 7], mut c: Capture) {
-        let still = self.segments.iter().all(|s| sensors[s.index()].gyr_norm_rad_s < self.params.still_rad_s);
+        let still = self.segments.iter().all(|s| sensors[s.index()].still);
         let fit = (still && c.moved).then(|| self.fits(c.index, sensors));
         match fit {
             Some(Ok(fit)) => {

@@ -18,11 +18,11 @@ enum Show {
 fn show(sensors: &mut [SensorFilter; 7], show: Show, psi: f64, x: &[UnitQuaternion<f64>; 7], t_us: i64, slip: bool) {
     for (k, seg) in Segment::ALL.iter().enumerate() {
         let s = &mut sensors[k];
-        let (p, gyr) = match show {
-            Show::Pose(p) => (p, 0.01),
-            Show::Moving => (Pose::N, 1.0),
+        let (p, still) = match show {
+            Show::Pose(p) => (p, true),
+            Show::Moving => (Pose::N, false),
         };
-        s.gyr_norm_rad_s = gyr;
+        s.still = still;
         // The bad case: the left forearm's sensor turned on its strap during the T-pose,
         // 0.5 rad (29°): within the pose gate's 30° (PoseCheckParams::default), so the pose is
         // taken, and beyond the fit's limit in the test that refuses it.
@@ -35,7 +35,7 @@ fn show(sensors: &mut [SensorFilter; 7], show: Show, psi: f64, x: &[UnitQuaterni
 /// Sensors whose method has no magnetometer calibration (the warm-up needs none).
 fn sensors() -> [SensorFilter; 7] {
     let est = build(Method::Hapsuit, &Params::new().with("hard_iron_enabled", false)).unwrap();
-    std::array::from_fn(|_| SensorFilter::new(est.clone()))
+    std::array::from_fn(|_| SensorFilter::new(est.clone(), &LiveCalibrationParams::still_default()))
 }
 
 fn mountings() -> [UnitQuaternion<f64>; 7] {
@@ -160,7 +160,7 @@ fn a_pose_the_fit_refuses_is_asked_again_then_refused_and_retried() {
 fn the_warm_up_ends_when_the_magnetometers_are_calibrated_not_on_a_clock() {
     // hapsuit's filter from power-on: no offset learned from these still readings.
     let est = build(Method::Hapsuit, &Params::new().with("hard_iron_from_power_on", true)).unwrap();
-    let mut s: [SensorFilter; 7] = std::array::from_fn(|_| SensorFilter::new(est.clone()));
+    let mut s: [SensorFilter; 7] = std::array::from_fn(|_| SensorFilter::new(est.clone(), &LiveCalibrationParams::still_default()));
     let mut cal = LiveCalibration::new(LiveCalibrationParams { warm_up_max_s: 30.0, ..params() });
     cal.start(0);
     let x = mountings();

@@ -138,7 +138,7 @@ impl Pipeline {
             engagement: Engagement::new(in_use),
             robot_joint_names: [teleop.arms[0].model.joint_names().to_vec(), teleop.arms[1].model.joint_names().to_vec()],
             receiver: Receiver::new(key, params.receiver.clone(), session_seed),
-            sensors: std::array::from_fn(|_| SensorFilter::new(est.clone())),
+            sensors: std::array::from_fn(|_| SensorFilter::new(est.clone(), &params.calibration.still)),
             calibration: LiveCalibration::new(params.calibration),
             teleop,
             backend,

@@ -93,11 +93,27 @@ pub struct LiveCalibrationFile {
     pub warm_up_max_s: f64,
     pub warm_up_motion_s: f64,
     pub window_s: f64,
+    /// The stillness detector's rate limit (`RestParams::gyr_max_rad_s`); before the detector
+    /// was shared, the whole test.
     pub still_rad_s: f64,
+    /// Its other thresholds; absent in recordings from before the detector was shared.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub still_detector: Option<StillFile>,
     pub pose_timeout_s: f64,
     pub max_attempts: u32,
     pub pose_tolerance_deg: f64,
     pub max_pose_misfit_deg: f64,
+}
+
+/// `RestParams` but its rate limit (`LiveCalibrationFile::still_rad_s`); `null`: no limit (∞).
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StillFile {
+    pub tau_s: f64,
+    pub gyr_rad_s: Option<f64>,
+    pub acc_m_s2: Option<f64>,
+    pub gravity_tol_m_s2: Option<f64>,
+    pub min_s: f64,
 }
 
 #[derive(Debug, Serialize, Deserialize)]

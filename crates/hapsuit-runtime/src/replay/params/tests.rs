@@ -28,7 +28,10 @@ fn every_field_round_trips_exactly() {
     p.calibration.pose_timeout_s = 12.0;
     p.calibration.max_attempts = 5;
     p.calibration.check.tolerance_deg = 20.0;
-    p.calibration.still_rad_s = 0.2;
+    p.calibration.still.gyr_max_rad_s = 0.2;
+    p.calibration.still.min_s = 0.3;
+    p.calibration.still.tau_s = 0.7;
+    p.calibration.still.acc_m_s2 = 0.25;
     p.calibration.fit.max_pose_misfit_deg = 12.5;
     p.engage_after_calibration = true;
     p.finger_map = FingerGripperMap::new(0.02, 0.1, 0.001, 0.09).unwrap();
@@ -103,4 +106,24 @@ fn the_older_format_reads_with_what_it_lacks_as_the_defaults() {
     let back = from_json(&v.to_string()).unwrap();
     assert_eq!((back.params.haptic_method, back.params.reflect), (CouplingMethod::Paper, ReflectParams::default()));
     assert_eq!(back.defaulted, ["haptic_method", "reflect"]);
+}
+
+/// A recording from before the live calibration's stillness was the core's rest detector (in
+/// either format) holds `still_rad_s` alone: its rate limit is kept, the detector's other
+/// thresholds are the defaults, and the replay says so.
+#[test]
+fn a_recording_without_the_stillness_detector_takes_its_defaults_with_its_rate_limit() {
+    let mut p = defaults();
+    p.calibration.still.gyr_max_rad_s = 0.12;
+    p.calibration.still.min_s = 0.4;
+    for format in [FORMAT, FORMAT_V1] {
+        let mut v: Value = serde_json::from_str(&to_json(&p, 1, "00", 0, 0)).unwrap();
+        v["format"] = format.into();
+        assert_eq!(v["calibration"]["still_rad_s"], 0.12);
+        v["calibration"].as_object_mut().unwrap().remove("still_detector");
+        let back = from_json(&v.to_string()).unwrap();
+        let still = LiveCalibrationParams::still_default();
+        assert_eq!(back.params.calibration.still, RestParams { gyr_max_rad_s: 0.12, ..still }, "{format}");
+        assert_eq!(back.defaulted, ["calibration.still_detector"], "{format}");
+    }
 }
