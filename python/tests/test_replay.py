@@ -192,7 +192,9 @@ def test_the_recording_lists_what_a_replay_needs(stepped):
                   "/robot_description", "/imu/torso", "/imu/torso/mag", "/imu/torso/device", "/human/left/wrist",
                   "/robot/left/joint_states", "/robot/left/gripper", "/robot/left/command"):
         assert topic in info.topics, topic
-    assert info.topics["/hapsuit/tick"] == ("hapsuit_msgs/Tick", 4686)
+    # 4686 before the live calibration's stillness was the core's rest detector: the poses are
+    # captured 30-390 ms later, the calibration done 0.39 s (39 ticks) later.
+    assert info.topics["/hapsuit/tick"] == ("hapsuit_msgs/Tick", 4725)
     # The calibration start, estop on, estop off (the operator's clutch presses are the pinch
     # boards' heartbeats, among the raw packets); what the operator was prompted for.
     assert info.topics["/hapsuit/events"] == ("std_msgs/String", 3)
