@@ -95,7 +95,7 @@ fn compute() -> Vec<(String, Vec<f64>)> {
                 cal.update(&m, &s.gyr_rad_s, dt);
             }
         }
-        let (x, p) = cal.state();
+        let (x, p) = cal.estimate();
         out.push((format!("{name}_x"), x.iter().copied().collect()));
         out.push((format!("{name}_p"), p.iter().copied().collect()));
     }
