@@ -76,3 +76,40 @@ def test_sim_suit_process_sends_authentic_hellos_and_writes_the_truth(tmp_path):
     assert abs(sum(v * v for v in w) - 1.0) < 1e-6
     assert abs(float(rows[0]["right_x_f_m"]) - 0.08) < 1e-6
     assert json.loads(truth.with_suffix(".json").read_text())["boards"] == report["boards"]
+
+
+def test_the_truth_file_is_complete_when_the_suit_is_stopped_by_sigterm(tmp_path):
+    """The rows are written as they are made (none kept in memory) and finished when the run is
+    stopped: after SIGTERM the file is there under its name, one row per 10 ms from 0 with no gap
+    up to where it stopped, every row whole. (Nobody listens: the boards only say Hello.)"""
+    key_file = tmp_path / "sim.key"
+    key_file.write_text(bytes(range(32)).hex() + "\n")
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as host:
+        host.bind(("127.0.0.1", 0))
+        truth = tmp_path / "truth.csv"
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "hapsuit.cli", "sim-suit", "--port", str(host.getsockname()[1]), "--key", str(key_file),
+             "--duration-s", "600", "--clock-scale", "5", "--truth", str(truth)],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            assert "9 boards" in proc.stderr.readline()
+            # Some rows written (the suit's loop runs at once), then stopped.
+            deadline = time.monotonic() + 60
+            while not truth.with_suffix(".csv.part").exists() and time.monotonic() < deadline:
+                time.sleep(0.05)
+            time.sleep(1.0)
+            proc.terminate()
+            _, err = proc.communicate(timeout=60)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err
+    assert not truth.with_suffix(".csv.part").exists()
+    with truth.open() as f:
+        header = f.readline().strip().split(",")
+        rows = [line.rstrip("\n").split(",") for line in f]
+    assert len(rows) >= 2
+    assert [int(r[0]) for r in rows] == [10_000 * i for i in range(len(rows))]
+    assert all(len(r) == len(header) for r in rows)
+    assert all(float(v) == float(v) for r in rows for v in r[2:])

@@ -22,7 +22,7 @@ use hapsuit_runtime::udp::UdpEndpoint;
 use super::sim_board_clock::SimBoardClock;
 use super::haptic_board::LOOP_PERIOD_US;
 use super::sight::Window;
-use super::truth::{self, TruthRow};
+use super::truth::{TruthRow, TruthWriter};
 use super::world::{ask, World, WorldConfig, HAPTIC_BOARD_NAMES};
 use hapsuit_core::arm::Side;
 use hapsuit_runtime::pipeline::boards::{haptic_board, imu_board};
@@ -140,7 +140,8 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
     }
     // The datagrams waiting in the network: (board, bytes).
     let mut queue = InFlight::default();
-    let mut truth_rows = Vec::new();
+    // Rows are written as they are made: a run of hours keeps none of them.
+    let mut truth = config.truth.as_deref().map(TruthWriter::create).transpose().map_err(|e| e.to_string())?;
     let start_us = clock.now_us();
     let end_us = (duration_s * 1e6) as i64;
     let mut buf = [0u8; 2048];
@@ -262,9 +263,10 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
                 send(&mut world, &mut boards, &mut queue, i, p);
             }
         }
-        if config.truth.is_some() && t_us % 10_000 == 0 {
+        if let Some(writer) = truth.as_mut().filter(|_| t_us % 10_000 == 0) {
             let x_f_m = [world.haptic[0].device.x_f_m, world.haptic[1].device.x_f_m];
-            truth_rows.push(TruthRow { t_us, phase: world.phase(t_s), state: world.operator.at(t_s), x_f_m });
+            let row = TruthRow { t_us, phase: world.phase(t_s), state: world.operator.at(t_s), x_f_m };
+            writer.push(&world.body, &row).map_err(|e| e.to_string())?;
         }
         // The network delivers what became due since.
         deliver_due(&mut queue, &mut boards, t_us, config.host);
@@ -274,8 +276,8 @@ pub fn run(config: &SuitConfig, clock: &Clock, stop: &AtomicBool) -> Result<Suit
         b.report.net = b.net.stats;
         b.report.samples = if k < 7 { world.imu[k].samples_taken } else { world.haptic[k - 7].ticks };
     }
-    if let Some(path) = &config.truth {
-        truth::write(path, &world.body, &truth_rows).map_err(|e| format!("writing {}: {e}", path.display()))?;
+    if let Some(writer) = truth {
+        writer.finish().map_err(|e| e.to_string())?;
     }
     Ok(SuitReport {
         duration_s: t_us.min(end_us) as f64 * 1e-6,

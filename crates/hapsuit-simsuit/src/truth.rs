@@ -1,10 +1,11 @@
 //! The simulation's truth, for the pipeline's summary to compare against: per 10 ms of simulation
 //! time, every segment's orientation, both wrists, both arms' joint angles, the finger distances
-//! and the protocol phase. Written as CSV (spec/sim-suit.md, "Truth file") to a temp file, then
-//! renamed.
+//! and the protocol phase. Written as CSV (spec/sim-suit.md, "Truth file") row by row as the run
+//! makes them (buffered: a long run keeps none in memory) to a temp file, renamed when it ends.
 
-use std::io::Write;
-use std::path::Path;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 
 use hapsuit_core::arm::segment::{Segment, Side};
 use hapsuit_core::frames::quat_to_wxyz;
@@ -58,14 +59,42 @@ pub fn line(body: &SubjectBody, row: &TruthRow) -> String {
     out
 }
 
-/// Writes the rows to `path` (through `path.part`).
-pub fn write(path: &Path, body: &SubjectBody, rows: &[TruthRow]) -> std::io::Result<()> {
-    let part = path.with_extension("csv.part");
-    let mut f = std::io::BufWriter::new(std::fs::File::create(&part)?);
-    writeln!(f, "{}", header())?;
-    for row in rows {
-        writeln!(f, "{}", line(body, row))?;
+/// A truth file that could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("writing {}: {source}", path.display())]
+pub struct TruthError {
+    pub path: PathBuf,
+    pub source: std::io::Error,
+}
+
+/// The truth file being written: the header at once, each row as it is made, through `path.part`
+/// (renamed to `path` by [`TruthWriter::finish`], which a stopped run reaches too: Ctrl-C and
+/// SIGTERM end `run`'s loop, they do not end the process under it).
+pub struct TruthWriter {
+    out: BufWriter<File>,
+    part: PathBuf,
+    path: PathBuf,
+}
+
+impl TruthWriter {
+    /// Creates `path.part` and writes the header.
+    pub fn create(path: &Path) -> Result<TruthWriter, TruthError> {
+        let part = path.with_extension("csv.part");
+        let fail = |source| TruthError { path: part.clone(), source };
+        let mut out = BufWriter::new(File::create(&part).map_err(fail)?);
+        writeln!(out, "{}", header()).map_err(fail)?;
+        Ok(TruthWriter { out, part, path: path.to_path_buf() })
     }
-    f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-    std::fs::rename(&part, path)
+
+    /// Writes one row (buffered).
+    pub fn push(&mut self, body: &SubjectBody, row: &TruthRow) -> Result<(), TruthError> {
+        writeln!(self.out, "{}", line(body, row)).map_err(|source| TruthError { path: self.part.clone(), source })
+    }
+
+    /// Flushes, syncs and renames the file to its name.
+    pub fn finish(self) -> Result<(), TruthError> {
+        let fail = |source| TruthError { path: self.part.clone(), source };
+        self.out.into_inner().map_err(|e| fail(e.into_error()))?.sync_all().map_err(fail)?;
+        std::fs::rename(&self.part, &self.path).map_err(|source| TruthError { path: self.path.clone(), source })
+    }
 }

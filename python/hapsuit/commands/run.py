@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import signal
 import sys
 import time
 from pathlib import Path
@@ -18,7 +17,7 @@ from rich.progress import Progress
 from rich.table import Table
 
 from hapsuit import _core, live_out, pairing
-from hapsuit.commands import console
+from hapsuit.commands import console, end_on_sigterm_as_on_ctrl_c
 from hapsuit.commands.teleop import _objects
 from hapsuit.ros import topics
 from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
@@ -197,15 +196,8 @@ def _new_errors(what: str, source, seen: int, console: Console) -> int:
     return len(errors)
 
 
-def _stop_as_ctrl_c(signum, frame) -> None:
-    """SIGTERM (``kill``, a service manager, a CI runner) ends the run as Ctrl-C does: the robot
-    holds, the recording is finished, the summary printed. A process started in the background
-    by a shell without job control has SIGINT ignored, so SIGTERM is how such a run is ended."""
-    raise KeyboardInterrupt
-
-
 def _run(args, console: Console, robot) -> int:
-    signal.signal(signal.SIGTERM, _stop_as_ctrl_c)
+    end_on_sigterm_as_on_ctrl_c()
     try:
         pipe = build_pipeline(args, robot)
     except ValueError as e:  # no key, a bad --objects, ...

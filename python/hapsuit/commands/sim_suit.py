@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from hapsuit import _core, pairing
+from hapsuit.commands import end_on_sigterm_as_on_ctrl_c
 from hapsuit.robot import assets_dir, baxter_urdf_path, read_urdf
 
 
@@ -80,6 +81,8 @@ def _key(args: argparse.Namespace) -> bytes:
 
 
 def run(args: argparse.Namespace) -> int:
+    # Stopped either way, the suit ends its loop and finishes the truth file (every row made).
+    end_on_sigterm_as_on_ctrl_c()
     try:
         key = _key(args)
         scene_path = args.scene or default_scene_path()
