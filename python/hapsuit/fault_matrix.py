@@ -71,9 +71,11 @@ CELLS: dict[str, dict] = {
 }
 # The cells `make test` runs (scaled clock): the worst network, and every attack. (`everything`
 # passed 5 of 5 runs since the operator watches the robot and keeps its pinch through a hold's
-# resume, bursts_200ms 4 of 5: not yet one. In the one bursts failure traced, every object was
-# approached ~2 cm off from the first approach on, before any hold mid-task, and the ball missed:
-# the pipeline's estimate after the data's gaps, not the operator.)
+# resume. bursts_200ms was 4 of 5, every object approached ~2 cm off in the failing run: the
+# pipeline's filter cut each burst's gap to 100 ms, dropping half the rotation across it, which
+# the heading's 15 s time constant then takes that long to undo (found in the code and measured in
+# sensor.rs's test, not traced in that run); with the gap bridged
+# (hapsuit_runtime::pipeline::sensor) 10 of 10, seeds 1-10. Not in make test: ~1 min a run.)
 QUICK = ["network_all", "attacks_all"]
 # Bursts longer than the 100 ms staleness limit hold the robot by design: the simulated operator
 # presses the clutch again when asked and the cell completes.

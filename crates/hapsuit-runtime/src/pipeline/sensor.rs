@@ -10,9 +10,17 @@ use nalgebra::{UnitQuaternion, Vector3};
 /// The local field's magnitude is taken as undisturbed within these bounds [µT] (the earth's
 /// field is 25..65 µT everywhere).
 pub const MAG_UNDISTURBED_UT: (f64, f64) = (20.0, 70.0);
-/// Gaps longer than this restart the filter's time step at the nominal one [s] (a board that
-/// was away): an integration over a long gap would be meaningless.
-const MAX_DT_S: f64 = 0.1;
+/// Samples lost across a gap up to this long are bridged [s]: the rotation over it integrated
+/// from the rates either side (trapezoid). A longer gap is a board that was away: its rotation
+/// is not integrated (one period's step at the new rate). Either way the estimator is told the
+/// rotation is uncertain (a method that can tell checks it against the next magnetometer
+/// reading, and recovers from its references if it was lost). (Cutting a 200 ms burst's gap to 100 ms, as before, dropped half the
+/// rotation across it: 4.6° at 1 rad/s, which the heading's τ_mag = 15 s took that long to undo.)
+const MAX_BRIDGED_S: f64 = 0.5;
+/// A step longer than this many of the board's periods lost samples.
+const LOST_SAMPLE_STEPS: f64 = 1.5;
+/// The step before the first two samples tell the board's period [s] (the suit's 100 Hz).
+const FIRST_STEP_S: f64 = 0.01;
 
 /// One timed estimate.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,6 +36,10 @@ pub struct SensorFilter {
     estimator: Estimator,
     /// Board time of the newest sample taken [µs] (samples repeat across packets' windows).
     last_board_us: Option<u64>,
+    /// Its gyroscope reading [rad/s], for bridging a gap.
+    last_gyr_rad_s: Vector3<f64>,
+    /// The board's sample period: the shortest step seen [s].
+    period_s: f64,
     pub previous: Option<Estimate>,
     pub newest: Option<Estimate>,
     /// The newest sample's gyroscope norm [rad/s] (the calibration's stillness test).
@@ -45,6 +57,8 @@ impl SensorFilter {
         Self {
             estimator,
             last_board_us: None,
+            last_gyr_rad_s: Vector3::zeros(),
+            period_s: f64::INFINITY,
             previous: None,
             newest: None,
             gyr_norm_rad_s: 0.0,
@@ -73,14 +87,30 @@ impl SensorFilter {
         if self.last_board_us.is_some_and(|t| sample.t_us <= t) {
             return false;
         }
-        let dt_s = match self.last_board_us {
-            Some(t) => ((sample.t_us - t) as f64 * 1e-6).min(MAX_DT_S),
-            None => 0.01,
+        let gyr = Vector3::from(sample.gyr_rad_s);
+        // The step and the rate over it.
+        let (dt_s, step_gyr_rad_s) = match self.last_board_us {
+            None => (FIRST_STEP_S, gyr),
+            Some(t) => {
+                let dt_s = (sample.t_us - t) as f64 * 1e-6;
+                let period_s = self.period_s.min(dt_s);
+                if dt_s <= LOST_SAMPLE_STEPS * period_s {
+                    self.period_s = period_s;
+                    (dt_s, gyr)
+                } else {
+                    self.estimator.rotation_uncertain();
+                    if dt_s <= MAX_BRIDGED_S {
+                        (dt_s, 0.5 * (self.last_gyr_rad_s + gyr))
+                    } else {
+                        (if self.period_s.is_finite() { self.period_s } else { FIRST_STEP_S }, gyr)
+                    }
+                }
+            }
         };
         self.last_board_us = Some(sample.t_us);
-        let gyr = Vector3::from(sample.gyr_rad_s);
+        self.last_gyr_rad_s = gyr;
         let mag = sample.mag_ut.map(Vector3::from);
-        self.estimator.update(&gyr, &Vector3::from(sample.acc_m_s2), mag.as_ref(), dt_s);
+        self.estimator.update(&step_gyr_rad_s, &Vector3::from(sample.acc_m_s2), mag.as_ref(), dt_s);
         self.gyr_norm_rad_s = gyr.norm();
         if sample.mag_overflow {
             self.mag_disturbed = true;
@@ -99,6 +129,7 @@ impl SensorFilter {
     /// Forget the stream (a board restarted): the next sample starts over.
     pub fn restart(&mut self) {
         self.last_board_us = None;
+        self.period_s = f64::INFINITY;
     }
 
     /// The estimator, for its diagnostics (the wizard's magnetometer calibration progress).
@@ -149,5 +180,28 @@ mod tests {
         assert!((f.gyr_norm_rad_s - 0.5).abs() < 1e-12);
         f.restart();
         assert!(f.feed(&sample(10, None), 20));
+    }
+
+    /// Turning at 1 rad/s about the vertical, the samples of a 200 ms loss burst lost (the
+    /// window's resent samples do not reach across it): the rotation over the gap is bridged, the
+    /// heading right after it the same as without the gap. (Cut to 100 ms as before: 5.7° behind.)
+    #[test]
+    fn the_rotation_across_lost_samples_is_bridged_not_cut() {
+        let rate_rad_s = 1.0;
+        let heading_deg = |lost: std::ops::Range<u64>| {
+            let mut f = SensorFilter::new(build(Method::Hapsuit, &Params::new()).unwrap());
+            for k in (0..150u64).filter(|k| !lost.contains(k)) {
+                let s = ImuSample { gyr_rad_s: [0.0, 0.0, rate_rad_s], acc_m_s2: [0.0, 0.0, 9.81], ..sample(10_000 * k, None) };
+                assert!(f.feed(&s, 10_000 * k as i64));
+            }
+            // The sensor's x axis in the earth frame, about the vertical.
+            let x = f.newest.unwrap().q_earth_sensor * Vector3::x();
+            x.y.atan2(x.x).to_degrees()
+        };
+        let whole = heading_deg(0..0);
+        let bridged = heading_deg(100..120);
+        // 1.5 s at 1 rad/s (the first sample's step included): 85.9°.
+        assert!((whole - 1.5f64.to_degrees()).abs() < 1.0, "{whole}°");
+        assert!((bridged - whole).abs() < 0.1, "after the gap {bridged}°, without it {whole}°");
     }
 }
