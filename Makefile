@@ -4,7 +4,8 @@
 #   make bench     benchmarks against the peers, ratios printed
 #   make install   .venv/ with the package and its Rust extension built in release mode
 #   make eval-arms arm motion capture on the MuJoCo subjects, beside the VQF reference
-#   make soak      every cell of the fault matrix, then 30 minutes at real time (test-faults: the cells)
+#   make soak      every cell of the fault matrix, 30 minutes at real time, the README's live commands
+#                  10 + 10 times at real time (test-faults: the cells)
 
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -178,18 +179,24 @@ flash flash-dry-run: firmware
 # --- faults from outside the pipeline (issue 21): hapsuit sim-suit → hapsuit fault-proxy → the demo's
 # pipeline. `make test` runs two cells (python/tests/test_fault_matrix.py); test-faults runs every cell
 # (about a minute each); soak: every cell, then 30 minutes at real time with RSS and latency checked
-# flat (slopes; samples in out/soak.json, plotted in out/soak.png), then the clock sync against the
-# boards' true clocks through the proxy in real time
+# flat (slopes; samples in out/soak.json, plotted in out/soak.png), then the README's `hapsuit run` +
+# `hapsuit sim-suit` 10 times without and 10 times with the dashboard at real time (bench/soak_demo.py
+# --seeds 0, about 40 min; SOAK_README_RUNS changes it), then the clock sync against the boards'
+# true clocks through the proxy in real time
 # (crates/hapsuit-simsuit/tests/clock_sync_truth/real_time.rs: there the threads' wake-up latencies
-# are one-way delays too, so it measures the machine's load as well as the code; it runs last, so
-# its failure does not keep the cells from running; `make test` holds the bounds on virtual time,
-# clock_sync_truth/stepped.rs).
+# are one-way delays too, so it measures the machine's load as well as the code; `make test` holds
+# the bounds on virtual time, clock_sync_truth/stepped.rs). Each part runs whatever the others did;
+# the target fails if any failed.
 SOAK_MINUTES ?= 30
+SOAK_README_RUNS ?= 10
 .PHONY: test-faults soak
 test-faults: install
 	@mkdir -p out
 	$(PY) -m hapsuit.fault_matrix --json out/fault_matrix.json
 soak: install
 	@mkdir -p out
-	$(PY) -m hapsuit.fault_matrix --soak-minutes $(SOAK_MINUTES) --json out/soak.json --plot out/soak.png
-	cargo test --release -p hapsuit-simsuit --test clock_sync_truth -- --ignored --nocapture
+	failed=0; \
+	$(PY) -m hapsuit.fault_matrix --soak-minutes $(SOAK_MINUTES) --json out/soak.json --plot out/soak.png || failed=1; \
+	$(PY) bench/soak_demo.py --seeds 0 --readme-runs $(SOAK_README_RUNS) || failed=1; \
+	cargo test --release -p hapsuit-simsuit --test clock_sync_truth -- --ignored --nocapture || failed=1; \
+	exit $$failed

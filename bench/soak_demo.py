@@ -4,10 +4,11 @@
    drawn at random from its seed: body, mountings, reaction time, speed, precision), on the scaled clock: how many placed all three objects, and
    for each one that did not, which object and why (the demo's own summary).
 2. The README's ``hapsuit run`` + ``hapsuit sim-suit`` commands, 10 times without and 10 times with
-   the dashboard (``python/tests/readme_live.py``): how many calibrated and placed all three.
+   the dashboard (``python/tests/readme_live.py``), at real time as the README runs them: how many
+   calibrated and placed all three (``make soak`` runs these: ``--seeds 0``).
 
 Exits 1 unless every run succeeded. ``--seeds``, ``--first-seed``, ``--readme-runs``,
-``--clock-scale`` change it.
+``--clock-scale`` (the demo seeds'), ``--readme-clock-scale`` change it.
 """
 
 from __future__ import annotations
@@ -64,7 +65,9 @@ def main() -> int:
     ap.add_argument("--seeds", type=int, default=30, help="how many demo seeds (default 30)")
     ap.add_argument("--first-seed", type=int, default=1, help="the first of them (default 1)")
     ap.add_argument("--readme-runs", type=int, default=10)
-    ap.add_argument("--clock-scale", type=float, default=3.0)
+    ap.add_argument("--clock-scale", type=float, default=3.0, help="the demo seeds' clock (default 3)")
+    ap.add_argument("--readme-clock-scale", type=float, default=1.0,
+                    help="the README commands' clock (default 1: real time, as the README runs them)")
     args = ap.parse_args()
     failures = 0
     with tempfile.TemporaryDirectory(prefix="hapsuit-soak-") as tmp:
@@ -83,15 +86,16 @@ def main() -> int:
                 run_dir.mkdir()
                 t0 = time.monotonic()
                 try:
-                    r = readme_live.run_once(run_dir, dashboard=dashboard, clock_scale=args.clock_scale, port=free_udp_port())
+                    r = readme_live.run_once(run_dir, dashboard=dashboard, clock_scale=args.readme_clock_scale, port=free_udp_port())
                     good = "calibration: done" in r["run_output"] and r["placed"] == 3
                     line = f"calibration {'done' if 'calibration: done' in r['run_output'] else 'NOT done'}, {r['placed']}/3 placed"
                 except (subprocess.TimeoutExpired, RuntimeError) as e:
                     good, line = False, str(e)[-300:]
                 ok += good
-                print(f"README commands, {'dashboard' if dashboard else 'no dashboard'}, run {i + 1}: "
+                print(f"README commands (clock x{args.readme_clock_scale:g}), {'dashboard' if dashboard else 'no dashboard'}, run {i + 1}: "
                       f"{'ok  ' if good else 'FAIL'} {line} ({time.monotonic() - t0:.0f} s)", flush=True)
-            print(f"README commands {'with' if dashboard else 'without'} the dashboard: {ok} of {args.readme_runs}", flush=True)
+            print(f"README commands {'with' if dashboard else 'without'} the dashboard (clock x{args.readme_clock_scale:g}): "
+                  f"{ok} of {args.readme_runs}", flush=True)
             failures += args.readme_runs - ok
     return 1 if failures else 0
 
