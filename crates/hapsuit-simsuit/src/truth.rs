@@ -2,10 +2,15 @@
 //! time, every segment's orientation, both wrists, both arms' joint angles, the finger distances
 //! and the protocol phase. Written as CSV (spec/sim-suit.md, "Truth file") row by row as the run
 //! makes them (buffered: a long run keeps none in memory) to a temp file, renamed when it ends.
+//! The file is written on a thread of its own: a write that waits for the disk (the kernel
+//! throttles writers while much is dirty, seconds on a busy machine) must not stall the boards'
+//! loop, or the host hears nothing and drops every board.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{channel, Sender};
+use std::thread::JoinHandle;
 
 use hapsuit_core::arm::segment::{Segment, Side};
 use hapsuit_core::frames::quat_to_wxyz;
@@ -71,30 +76,53 @@ pub struct TruthError {
 /// (renamed to `path` by [`TruthWriter::finish`], which a stopped run reaches too: Ctrl-C and
 /// SIGTERM end `run`'s loop, they do not end the process under it).
 pub struct TruthWriter {
-    out: BufWriter<File>,
+    /// The lines to the writing thread (unbounded: while the disk waits, lines queue in memory
+    /// rather than the loop waiting).
+    lines: Option<Sender<String>>,
+    writer: Option<JoinHandle<Result<(), TruthError>>>,
     part: PathBuf,
-    path: PathBuf,
 }
 
 impl TruthWriter {
-    /// Creates `path.part` and writes the header.
+    /// Creates `path.part`, and the thread that writes the header and every line sent to it, then
+    /// flushes, syncs and renames the file when the sending side is gone.
     pub fn create(path: &Path) -> Result<TruthWriter, TruthError> {
         let part = path.with_extension("csv.part");
-        let fail = |source| TruthError { path: part.clone(), source };
-        let mut out = BufWriter::new(File::create(&part).map_err(fail)?);
-        writeln!(out, "{}", header()).map_err(fail)?;
-        Ok(TruthWriter { out, part, path: path.to_path_buf() })
+        let mut out = BufWriter::new(File::create(&part).map_err(|source| TruthError { path: part.clone(), source })?);
+        let path = path.to_path_buf();
+        let (lines, incoming) = channel::<String>();
+        let named = part.clone();
+        let writer = std::thread::spawn(move || {
+            let fail = |source| TruthError { path: part.clone(), source };
+            writeln!(out, "{}", header()).map_err(fail)?;
+            for line in incoming {
+                writeln!(out, "{line}").map_err(fail)?;
+            }
+            out.into_inner().map_err(|e| fail(e.into_error()))?.sync_all().map_err(fail)?;
+            std::fs::rename(&part, &path).map_err(|source| TruthError { path, source })
+        });
+        Ok(TruthWriter { lines: Some(lines), writer: Some(writer), part: named })
     }
 
-    /// Writes one row (buffered).
+    /// Hands one row to the writing thread; its error if it failed.
     pub fn push(&mut self, body: &SubjectBody, row: &TruthRow) -> Result<(), TruthError> {
-        writeln!(self.out, "{}", line(body, row)).map_err(|source| TruthError { path: self.part.clone(), source })
+        match &self.lines {
+            Some(lines) if lines.send(line(body, row)).is_ok() => Ok(()),
+            _ => self.finish_now(),
+        }
     }
 
-    /// Flushes, syncs and renames the file to its name.
-    pub fn finish(self) -> Result<(), TruthError> {
-        let fail = |source| TruthError { path: self.part.clone(), source };
-        self.out.into_inner().map_err(|e| fail(e.into_error()))?.sync_all().map_err(fail)?;
-        std::fs::rename(&self.part, &self.path).map_err(|source| TruthError { path: self.path.clone(), source })
+    /// Waits for every row to be written, the file synced and renamed to its name.
+    pub fn finish(mut self) -> Result<(), TruthError> {
+        self.finish_now()
+    }
+
+    fn finish_now(&mut self) -> Result<(), TruthError> {
+        self.lines = None;
+        let ended = |why: &str| TruthError { path: self.part.clone(), source: std::io::Error::other(why.to_string()) };
+        match self.writer.take() {
+            Some(writer) => writer.join().unwrap_or_else(|_| Err(ended("its writer panicked"))),
+            None => Err(ended("its writer had already ended")),
+        }
     }
 }
