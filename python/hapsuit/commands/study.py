@@ -1,11 +1,16 @@
-"""``hapsuit study pick-place``: the paper's user study (Table 3) in MuJoCo. ``--trials`` trials,
+"""``hapsuit study pick-place`` / ``hapsuit study pass``: the paper's user study (Table 3) in MuJoCo. ``--trials`` trials,
 each with its own simulated operator (body size, sensor mounting, movement speed, visual delay,
 reaction time, perception error: hapsuit.study.operators, every figure from the motor-control
 literature) who watches the MuJoCo scene and teleoperates Baxter through the whole chain: the
 operator's arm motion → the suit's IMU and pinch-board packets (hapsuit._core.SteppedSuit) → the
 live pipeline (attitude filters, the live N/T/F calibration, body solver, mapping, CLIK, haptics)
 on a stepped clock → MujocoRobot. Success: the object moved ≥ 50 cm, placed ≤ 5 cm from its
-target, never dropped. Prints Table 3's columns beside the paper's; see docs/study.md."""
+target, never dropped. Prints Table 3's columns beside the paper's; see docs/study.md.
+``pass`` (or ``--task pass``): hand-to-hand passing (assets/scenes/pass.toml, no figures in the
+paper): the right arm picks the bottle and brings it to the middle, the left hand (its own
+clutch, turned 90°) takes it from the side, the right lets go, the left carries it on. Success:
+both grippers held it at once, the left alone holds it at the end within 5 cm of where it was to
+go, off the table, never dropped, moved ≥ 50 cm."""
 
 from __future__ import annotations
 
@@ -16,10 +21,14 @@ import sys
 import time
 from pathlib import Path
 
+from hapsuit.study import TASKS
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("study", help="the paper's user study (Table 3) in MuJoCo", description=__doc__)
-    p.add_argument("task", choices=["pick-place"], help="the task (hand-to-hand passing is not built yet)")
+    p.add_argument("task", nargs="?", choices=TASKS, default=None,
+                   help="pick-place (the paper's Table 3) or pass (hand-to-hand passing)")
+    p.add_argument("--task", dest="task_option", choices=TASKS, default=None, help="the task, as the positional")
     p.add_argument("--trials", type=int, default=30, help="number of trials, one operator each (default 30)")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     p.add_argument("--json", type=Path, metavar="FILE", help="write the results as JSON here")
@@ -46,6 +55,13 @@ def run(args: argparse.Namespace) -> int:
     if args.trials < 1:
         print("hapsuit study: --trials must be at least 1", file=sys.stderr)
         return 2
+    if args.task and args.task_option and args.task != args.task_option:
+        print(f"hapsuit study: the task {args.task} and --task {args.task_option} disagree", file=sys.stderr)
+        return 2
+    task = args.task or args.task_option
+    if task is None:
+        print(f"hapsuit study: name the task ({' or '.join(TASKS)})", file=sys.stderr)
+        return 2
     if args.record:
         args.record.mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
@@ -56,15 +72,18 @@ def run(args: argparse.Namespace) -> int:
         console.print(f"trial seed {r.seed:2d} {r.object:22s} {state:8s} {t:>8s}  retries {r.retries} drops {r.drops} "
                       f"placed {r.placement_error_m * 100:.1f} cm off, moved {r.moved_m * 100:.0f} cm")
 
-    results = run_study(args.trials, args.workers, args.record, progress, render=args.render)
-    s = summary(results)
+    results = run_study(args.trials, args.workers, args.record, progress, render=args.render, task=task)
+    s = summary(results, task)
     s["wall_s"] = time.monotonic() - t0
-    table = Table(title=f"pick-and-place, {s['trials']} trials (MuJoCo) beside the paper's Table 3")
+    paper = s["paper"]
+    title = (f"pick-and-place, {s['trials']} trials (MuJoCo) beside the paper's Table 3" if paper else
+             f"hand-to-hand passing, {s['trials']} trials (MuJoCo; the paper gives no figures)")
+    table = Table(title=title)
     for c in ("", "trials", "success", "completion time [s]", "drops", "retries", "peak grip force [N]"):
         table.add_column(c, justify="right")
-    paper = s["paper"]
-    table.add_row("paper", str(paper["trials"]), "100 %", _fmt(paper["completion_time_mean_s"], paper["completion_time_sd_s"]), "—", "—", "—")
-    rows = [("all", s)] + list(s["per_object"].items())
+    if paper:
+        table.add_row("paper", str(paper["trials"]), "100 %", _fmt(paper["completion_time_mean_s"], paper["completion_time_sd_s"]), "—", "—", "—")
+    rows = [("all", s)] + (list(s["per_object"].items()) if len(s["per_object"]) > 1 else [])
     for name, b in rows:
         table.add_row(name, str(b["trials"]), f"{b['successes']}/{b['trials']}",
                       _fmt(b["completion_time_mean_s"], b["completion_time_sd_s"]), str(b["drops"]), str(b["retries"]),
@@ -81,11 +100,12 @@ def run(args: argparse.Namespace) -> int:
 
         fig, ax = plt.subplots(figsize=(6, 3.5))
         ax.hist(s["completion_time_s"], bins=12, color="#4a7")
-        ax.axvline(paper["completion_time_mean_s"], color="k", ls="--", label="paper's mean (67.4 s)")
+        if paper:
+            ax.axvline(paper["completion_time_mean_s"], color="k", ls="--", label=f"paper's mean ({paper['completion_time_mean_s']} s)")
+            ax.legend()
         ax.set_xlabel("completion time [s]")
         ax.set_ylabel("trials")
-        ax.set_title(f"{s['successes']}/{s['trials']} successful trials")
-        ax.legend()
+        ax.set_title(f"{task}: {s['successes']}/{s['trials']} successful trials")
         fig.tight_layout()
         fig.savefig(args.plot, dpi=120)
     return 0

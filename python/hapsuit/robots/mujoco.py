@@ -178,18 +178,24 @@ class MujocoRobot(RobotBackend):
     def objects(self) -> list[tuple[str, list[float], str | None]]:
         """The world's objects as the pipeline's snapshot and the dashboard show them: (name,
         centre [m, base frame], the side whose two finger pads both touch it, or None)."""
+        out = []
+        for name in self.object_names:
+            held = next(iter(self.holders(name)), None)
+            out.append((name, self.object_position_m(name).tolist(), held))
+        return out
+
+    def holders(self, name: str) -> list[str]:
+        """The sides whose two finger pads both touch the object ``name`` (MuJoCo's contacts),
+        in ``SIDES`` order: two during a hand-over."""
         m, d = self.model, self.data
-        touching: dict[int, set] = {}
+        body = m.body(name).id
+        pads = set()
         for i in range(d.ncon):
             c = d.contact[i]
             for a, b in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
-                touching.setdefault(int(m.geom_bodyid[a]), set()).add(m.geom(b).name)
-        out = []
-        for name in self.object_names:
-            pads = touching.get(m.body(name).id, set())
-            held = next((s for s in SIDES if {f"{s}_pad_0", f"{s}_pad_1"} <= pads), None)
-            out.append((name, self.object_position_m(name).tolist(), held))
-        return out
+                if int(m.geom_bodyid[a]) == body:
+                    pads.add(m.geom(b).name)
+        return [s for s in SIDES if {f"{s}_pad_0", f"{s}_pad_1"} <= pads]
 
     def object_position_m(self, name: str) -> np.ndarray:
         """An object's centre in the base frame [m]."""

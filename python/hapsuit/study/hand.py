@@ -23,7 +23,17 @@ def _matrix(wxyz) -> np.ndarray:
                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
-def _rotvec(R: np.ndarray) -> np.ndarray:
+def rotation(rotvec: np.ndarray) -> np.ndarray:
+    """The rotation matrix of a rotation vector [rad] (Rodrigues' formula)."""
+    angle = float(np.linalg.norm(rotvec))
+    if angle < 1e-12:
+        return np.eye(3)
+    kx, ky, kz = np.asarray(rotvec) / angle
+    K = np.array([[0, -kz, ky], [kz, 0, -kx], [-ky, kx, 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+def rotvec(R: np.ndarray) -> np.ndarray:
     angle = np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0))
     v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
     return v * (0.5 if angle < 1e-6 else angle / (2 * np.sin(angle)))
@@ -49,7 +59,7 @@ class Hand:
         q = np.clip(np.asarray(guess_rad, float), self.lower, self.upper)
         for _ in range(iterations):
             p, R = self.pose(q)
-            e = np.concatenate([p_m - p, 0.3 * _rotvec(R_hand @ R.T)])  # 0.3 m per rad
+            e = np.concatenate([p_m - p, 0.3 * rotvec(R_hand @ R.T)])  # 0.3 m per rad
             if np.linalg.norm(e) < 1e-5:
                 break
             J = np.zeros((6, 7))
@@ -58,7 +68,7 @@ class Hand:
                 dq[k] = 1e-6
                 pa, Ra = self.pose(q + dq)
                 J[:3, k] = (pa - p) / 1e-6
-                J[3:, k] = 0.3 * _rotvec(Ra @ R.T) / 1e-6
+                J[3:, k] = 0.3 * rotvec(Ra @ R.T) / 1e-6
             step = J.T @ np.linalg.solve(J @ J.T + 1e-4 * np.eye(6), e)
             q = np.clip(q + step, self.lower, self.upper)
         return q, float(np.linalg.norm(p_m - self.pose(q)[0]))
