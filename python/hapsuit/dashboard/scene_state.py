@@ -5,6 +5,8 @@ frame from the URDF. The page draws the same state; its tests compare the two (s
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
 from hapsuit import _core
@@ -100,3 +102,12 @@ def scene_objects(objects: list[dict]) -> dict:
     table = {"top_z_m": TABLE.top_z_m, "centre_xy_m": list(TABLE.centre_xy_m), "half_xy_m": list(TABLE.half_xy_m),
              "thickness_m": TABLE.thickness_m}
     return {"table": table, "objects": out}
+
+
+def scene_json(robot) -> str | None:
+    """A robot back end's table and objects' shapes as JSON, as the recording takes them
+    (``LivePipeline.record``'s and ``SteppedSuit.record``'s ``scene_json``: markers on
+    ``/scene/markers``); None for a back end without objects (a real robot)."""
+    objects = getattr(robot, "objects", None)
+    shapes = scene_objects([{"name": n, "position_m": p, "held_by": h} for n, p, h in objects()]) if objects else {}
+    return json.dumps(shapes) if shapes else None

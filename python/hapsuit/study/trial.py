@@ -8,7 +8,6 @@ MuJoCo has them); the trial is judged on MuJoCo's truth."""
 
 from __future__ import annotations
 
-import json
 import os
 import tomllib
 from collections import deque
@@ -18,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from hapsuit import _core
-from hapsuit.dashboard.scene_state import scene_objects
+from hapsuit.dashboard.scene_state import scene_json
 from hapsuit.robot import BAXTER_FINGERTIP_PAST_GRIPPER_M, assets_dir, baxter_urdf_path, read_urdf
 from hapsuit.robots.mujoco import MujocoRobot
 from hapsuit.robots.mujoco_model import OBJECTS, TABLE
@@ -84,11 +83,6 @@ def _frame(robot: MujocoRobot) -> np.ndarray:
     return frame(robot.model, robot.data)
 
 
-def _scene_json(robot: MujocoRobot) -> str:
-    """The table and the objects as markers beside the robot (Foxglove's 3-D panel)."""
-    return json.dumps(scene_objects([{"name": n, "position_m": p, "held_by": h} for n, p, h in robot.objects()]))
-
-
 @dataclass
 class _Run:
     """What one run of the operator through the chain left: the operator, the suit, and what was
@@ -113,7 +107,7 @@ def _run(operator: Operator, robot: MujocoRobot, make_op, name: str, record: Pat
     suit = _core.SteppedSuit(read_urdf(baxter_urdf_path()), os.urandom(32), operator.seed, robot,
                              sensor_errors=sensor_errors, heading_rad=operator.heading_rad)
     if record:
-        suit.record(Path(record), scene_json=_scene_json(robot))
+        suit.record(Path(record), scene_json=scene_json(robot))
     op = make_op(suit.lengths_m)
     run = _Run(op, suit, robot.object_position_m(name))
     delay_ticks = max(1, int(round(operator.visual_delay_s / TICK_S)))
