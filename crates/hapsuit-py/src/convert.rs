@@ -17,6 +17,11 @@ pub fn from_py<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, what: &str) -> PyRes
     pythonize::depythonize(obj).map_err(|e| PyValueError::new_err(format!("{what}: {e}")))
 }
 
+/// A `T` from JSON text; `what` names the argument in the error (`scene_json: ...`).
+pub fn from_json<T: DeserializeOwned>(text: &str, what: &str) -> PyResult<T> {
+    serde_json::from_str(text).map_err(|e| PyValueError::new_err(format!("{what}: {e}")))
+}
+
 /// A `T` from an optional settings dict, `T::default()` when there is none.
 pub fn from_py_or_default<T: DeserializeOwned + Default>(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<T> {
     obj.map_or_else(|| Ok(T::default()), |o| from_py(o, what))

@@ -17,6 +17,7 @@ use hapsuit_runtime::pipeline::boards::suit_boards;
 use hapsuit_runtime::pipeline::run::{apply, spawn, Command, Reply, RunError};
 use hapsuit_simsuit::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
+use hapsuit_runtime::recording::markers::SceneShapes;
 use hapsuit_runtime::recording::{Recorder, RecorderOptions};
 use hapsuit_runtime::stats::Stage;
 use hapsuit_runtime::udp::UdpEndpoint;
@@ -28,6 +29,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::arm::{calibration_dict, calibration_from_dict};
+use crate::convert::from_json;
 use crate::errors::value_error;
 use crate::py_backend::PyBackend;
 
@@ -203,14 +205,23 @@ impl PyLivePipeline {
         Ok(())
     }
 
-    /// Records the run into `path` (`NAME.mcap`; `NAME.mcap.part` while it is written).
-    fn record(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+    /// Records the run into `path` (`NAME.mcap`; `NAME.mcap.part` while it is written); with
+    /// `scene_json` (the robot world's table and objects' shapes, the dashboard's `scene_objects`
+    /// layout: `{"table": {...}, "objects": [{name, shape, radius_m, height_m}]}`) the back end's
+    /// objects where it has them, as markers on `/scene/markers` every 50 ms.
+    #[pyo3(signature = (path, scene_json = None))]
+    fn record(&self, py: Python<'_>, path: std::path::PathBuf, scene_json: Option<&str>) -> PyResult<()> {
         if lock(py, &self.pipeline).recorder.is_some() {
             return Err(PyRuntimeError::new_err("already recording: stop_recording() first"));
         }
+        let shapes: Option<SceneShapes> = scene_json.map(|text| from_json(text, "scene_json")).transpose()?;
         let rec = Recorder::create(&path, RecorderOptions::default()).map_err(value_error)?;
         let now = self.clock.now_us();
-        lock(py, &self.pipeline).record_to(rec, now, &self.urdf_text).map_err(value_error)?;
+        let mut p = lock(py, &self.pipeline);
+        p.record_to(rec, now, &self.urdf_text).map_err(value_error)?;
+        if let Some(shapes) = shapes {
+            p.record_scene(shapes, now).map_err(value_error)?;
+        }
         Ok(())
     }
 

@@ -38,6 +38,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rand_xorshift::XorShiftRng;
 
+use crate::convert::from_json;
 use crate::errors::value_error;
 use crate::py_backend::PyBackend;
 
@@ -49,9 +50,6 @@ const BOARD_CLOCK: SimBoardClock = SimBoardClock { offset_us: 1e6, drift_ppm: 0.
 const FIRMWARE: FirmwareVersion = FirmwareVersion { major: 1, minor: 0, patch: 0 };
 /// The finger distance the pinch devices start at [m] (the simulated suit's open hand).
 const FINGER_OPEN_M: f64 = hapsuit_simsuit::pick_place::FINGER_OPEN_M;
-/// The scene's markers are recorded every this many steps (20 Hz: the objects move smoothly in
-/// Foxglove at a fifth of the per-tick messages' rate).
-const MARKER_EVERY_STEPS: i64 = 5;
 
 struct Board {
     link: BoardLink,
@@ -80,8 +78,6 @@ pub struct PySteppedSuit {
     poses: Vec<Vec<(UnitQuaternion<f64>, Vector3<f64>)>>,
     step: i64,
     urdf_text: String,
-    /// The shapes of the world's table and objects, recorded as markers (see `record`).
-    scene: Option<SceneShapes>,
 }
 
 #[pymethods]
@@ -142,7 +138,6 @@ impl PySteppedSuit {
             poses: Vec::new(),
             step: 0,
             urdf_text: urdf_text.to_string(),
-            scene: None,
         })
     }
 
@@ -166,12 +161,14 @@ impl PySteppedSuit {
     /// `/scene/markers` every 50 ms (hapsuit-runtime's `recording::markers`).
     #[pyo3(signature = (path, scene_json = None))]
     fn record(&mut self, path: std::path::PathBuf, scene_json: Option<&str>) -> PyResult<()> {
-        self.scene = scene_json
-            .map(|text| serde_json::from_str(text).map_err(|e| PyValueError::new_err(format!("scene_json: {e}"))))
-            .transpose()?;
+        let shapes: Option<SceneShapes> = scene_json.map(|text| from_json(text, "scene_json")).transpose()?;
         let rec = Recorder::create(&path, RecorderOptions::default()).map_err(value_error)?;
-        self.pipeline.record_to(rec, T0_US + self.step * TICK_US, &self.urdf_text).map_err(value_error)?;
-        self.record_scene(T0_US + self.step * TICK_US)
+        let t_us = T0_US + self.step * TICK_US;
+        self.pipeline.record_to(rec, t_us, &self.urdf_text).map_err(value_error)?;
+        match shapes {
+            Some(shapes) => self.pipeline.record_scene(shapes, t_us).map_err(value_error),
+            None => Ok(()),
+        }
     }
 
     /// Ends the recording: its final path (None if none was being made).
@@ -254,9 +251,6 @@ impl PySteppedSuit {
             self.pipeline.datagram(&bytes, addr, t_us - 2_000).map_err(value_error)?;
         }
         self.pipeline.tick(t_us).map_err(value_error)?;
-        if self.step % MARKER_EVERY_STEPS == 0 {
-            self.record_scene(t_us)?;
-        }
         self.host_packets(board_us, t_us)?;
         let d = PyDict::new(py);
         d.set_item("phase", self.pipeline.calibration.view().phase)?;
@@ -271,13 +265,6 @@ impl PySteppedSuit {
 }
 
 impl PySteppedSuit {
-    /// The world's objects as markers at `t_us`, when recording with a scene.
-    fn record_scene(&mut self, t_us: i64) -> PyResult<()> {
-        let (Some(shapes), Some(rec)) = (&self.scene, self.pipeline.recorder.as_mut()) else { return Ok(()) };
-        let objects: Vec<_> = self.pipeline.backend.objects().into_iter().map(|(name, p, held)| (name, p, held.is_some())).collect();
-        rec.scene(t_us, shapes, &objects).map_err(value_error)
-    }
-
     /// The host's packets of this tick delivered to the boards: pings answered (the pong reaches
     /// the host 1 ms later, before the next tick), set-points to the pinch boards' loops.
     fn host_packets(&mut self, board_us: u64, t_us: i64) -> PyResult<()> {

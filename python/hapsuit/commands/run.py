@@ -217,7 +217,10 @@ def _run(args, console: Console, robot) -> int:
         folder = Path(args.record)
         folder.mkdir(parents=True, exist_ok=True)
         recording = folder / time.strftime("run-%Y%m%d-%H%M%S.mcap")
-        pipe.record(recording)
+        from hapsuit.dashboard.scene_state import scene_json
+
+        # The MuJoCo world's table and objects as markers beside the robot (Foxglove's 3-D panel).
+        pipe.record(recording, scene_json=scene_json(robot))
     dash = None
     if args.dashboard:
         from hapsuit.dashboard import Dashboard

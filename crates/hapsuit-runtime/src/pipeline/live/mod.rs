@@ -44,6 +44,7 @@ use super::teleop::Teleop;
 use crate::backend::{ArmState, RobotBackend};
 use crate::clock::Stopwatch;
 use crate::receiver::Receiver;
+use crate::recording::markers::SceneShapes;
 use crate::recording::{Recorder, RecordingError};
 use crate::stats::LatencyStats;
 
@@ -174,6 +175,25 @@ impl Pipeline {
     pub fn record_to(&mut self, recorder: Recorder, t_us: i64, urdf_text: &str) -> Result<(), PipelineError> {
         let json = crate::replay::params::to_json(&self.params, self.session_seed, &self.key_id, self.view.ticks, self.receiver.boards().len());
         self.recorder = Some(RecordingObserver::start(recorder, t_us, &json, urdf_text)?);
+        Ok(())
+    }
+
+    /// The robot world's table and objects' shapes for the recording being made: from now on
+    /// the back end's objects (`RobotBackend::objects`) are recorded where it has them, as
+    /// markers on `/scene/markers` every 50 ms (spec/recording.md), the first at `t_us`. Nothing
+    /// without a recording.
+    pub fn record_scene(&mut self, shapes: SceneShapes, t_us: i64) -> Result<(), PipelineError> {
+        if let Some(rec) = self.recorder.as_mut() {
+            rec.set_scene(shapes);
+        }
+        self.tell_scene(t_us)
+    }
+
+    /// The scene's markers, when recording with shapes and they are due.
+    fn tell_scene(&mut self, t_us: i64) -> Result<(), PipelineError> {
+        let Some(rec) = self.recorder.as_mut().filter(|r| r.scene_due(t_us)) else { return Ok(()) };
+        let objects: Vec<_> = self.backend.objects().into_iter().map(|(name, p, held)| (name, p, held.is_some())).collect();
+        rec.scene(t_us, &objects)?;
         Ok(())
     }
 

@@ -58,7 +58,8 @@ impl Pipeline {
         self.prompt(now_us)?;
         self.tell_tick_end(now_us)?;
         self.backend.advance(dt_s);
-        Ok(())
+        // The world's objects where the tick has moved them.
+        self.tell_scene(now_us)
     }
 
     /// Whether the samples the next tick needs are in: every sensor of the chains of the engaged

@@ -13,11 +13,19 @@ use super::super::observer::{Observed, Operator, TickRecord};
 use crate::recording::markers::{self, SceneShapes};
 use crate::recording::{Recorder, RecordingError};
 
+/// The scene's markers are written every this often [µs] (20 Hz: the objects move smoothly in
+/// Foxglove at a fifth of the per-tick messages' rate).
+pub const SCENE_PERIOD_US: i64 = 50_000;
+
 pub struct RecordingObserver {
     recorder: Recorder,
     settings: [Option<ImuSettings>; 7],
     status: Option<(bool, Option<String>)>,
     phase_after_tick: Phase,
+    /// The robot world's table and objects' shapes, once told (`set_scene`), and when their
+    /// markers were last written.
+    scene: Option<SceneShapes>,
+    scene_written_us: Option<i64>,
 }
 
 impl RecordingObserver {
@@ -25,14 +33,29 @@ impl RecordingObserver {
     pub fn start(mut recorder: Recorder, t_us: i64, params_json: &str, urdf_text: &str) -> Result<Self, RecordingError> {
         super::params(&mut recorder, t_us, params_json)?;
         recorder.robot_description(t_us, urdf_text)?;
-        Ok(Self { recorder, settings: [None; 7], status: None, phase_after_tick: Phase::Idle })
+        Ok(Self { recorder, settings: [None; 7], status: None, phase_after_tick: Phase::Idle, scene: None, scene_written_us: None })
     }
 
-    /// The robot world's table and objects as markers at `t_us` (`recording::markers`), for a
-    /// harness that knows their shapes (the study's stepped trials); not a pipeline event, since
-    /// the pipeline knows the objects' places but not their shapes.
-    pub fn scene(&mut self, t_us: i64, shapes: &SceneShapes, objects: &[(String, [f64; 3], bool)]) -> Result<(), RecordingError> {
-        markers::write_scene(&mut self.recorder, t_us, shapes, objects)
+    /// The shapes of the robot world's table and objects (from whoever knows them: the MuJoCo
+    /// back end's caller; the pipeline knows the objects' places, not their shapes): from now on
+    /// the objects are recorded as markers every [`SCENE_PERIOD_US`] (`scene_due`, `scene`).
+    pub fn set_scene(&mut self, shapes: SceneShapes) {
+        self.scene = Some(shapes);
+        self.scene_written_us = None;
+    }
+
+    /// Whether the scene's markers are due at `t_us` (shapes told, none written for a period).
+    pub fn scene_due(&self, t_us: i64) -> bool {
+        self.scene.is_some() && self.scene_written_us.is_none_or(|t| t_us - t >= SCENE_PERIOD_US)
+    }
+
+    /// The table and `objects` (name, centre [m, base frame], held) as markers at `t_us`
+    /// (`recording::markers`); nothing before the shapes are told.
+    pub fn scene(&mut self, t_us: i64, objects: &[(String, [f64; 3], bool)]) -> Result<(), RecordingError> {
+        let Some(shapes) = &self.scene else { return Ok(()) };
+        markers::write_scene(&mut self.recorder, t_us, shapes, objects)?;
+        self.scene_written_us = Some(t_us);
+        Ok(())
     }
 
     /// Ends the recording: its final path.
