@@ -5,11 +5,20 @@
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use serde::de::DeserializeOwned;
-use serde::Serialize;
+use serde::{Serialize, Serializer};
 
 /// `value` as Python objects (structs and maps → dicts, sequences → lists).
 pub fn to_py<'py, T: Serialize + ?Sized>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
     pythonize::pythonize(py, value).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// (key, value) pairs written as a dict in their order (keys from names: per arm, per stage).
+pub struct Keyed<V>(pub Vec<(&'static str, V)>);
+
+impl<V: Serialize> Serialize for Keyed<V> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (k, v)))
+    }
 }
 
 /// A `T` from Python objects; `what` names the argument in the error (`to_host: unknown field ...`).

@@ -25,6 +25,7 @@ mod teleop;
 mod proto;
 mod engagement;
 mod pipeline;
+mod snapshot;
 mod py_backend;
 mod runtime;
 mod sim_suit;

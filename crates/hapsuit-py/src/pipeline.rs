@@ -12,26 +12,25 @@ use std::time::Duration;
 use hapsuit_core::arm::{ArmModel, Side};
 use hapsuit_proto::SuitKey;
 use hapsuit_runtime::clock::Clock;
-use hapsuit_runtime::pipeline::body::solve_arm;
 use hapsuit_runtime::pipeline::boards::suit_boards;
 use hapsuit_runtime::pipeline::run::{apply, spawn, Command, Reply, RunError};
 use hapsuit_simsuit::sim_backend::SimBackend;
 use hapsuit_runtime::pipeline::{Pipeline, PipelineParams};
 use hapsuit_runtime::recording::markers::SceneShapes;
 use hapsuit_runtime::recording::{Recorder, RecorderOptions};
-use hapsuit_runtime::stats::Stage;
 use hapsuit_runtime::udp::UdpEndpoint;
-use hapsuit_sim::objects::{pick_and_place_success, SimObject};
+use hapsuit_sim::objects::SimObject;
 use hapsuit_sim::robot_world::{SimBaxter, SimBaxterParams};
-use nalgebra::Vector3;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
+use serde::Serialize;
 
 use crate::arm::{calibration_dict, calibration_from_dict};
-use crate::convert::from_json;
+use crate::convert::{from_json, to_py};
 use crate::errors::value_error;
 use crate::py_backend::PyBackend;
+use crate::snapshot::{snapshot, Placement};
 
 /// The pipeline's lock, taken without holding the GIL while waiting: the pipeline thread's tick
 /// holds the lock and may need the GIL for a Python back end.
@@ -61,10 +60,13 @@ pub(crate) fn command_side(name: &str, cmd: &Bound<'_, PyDict>) -> Result<Side, 
     }
 }
 
-struct Placement {
-    name: String,
-    start_m: [f64; 3],
-    target_xy_m: Option<[f64; 2]>,
+/// `command()`'s answer: `{"type": "reply", "name", "ok", "changed", "message"}`.
+#[derive(Serialize)]
+struct CommandReply {
+    r#type: &'static str,
+    name: Option<String>,
+    #[serde(flatten)]
+    reply: Reply,
 }
 
 #[pyclass(name = "LivePipeline", module = "hapsuit._core")]
@@ -257,11 +259,8 @@ impl PyLivePipeline {
     /// spec/session.md's `calibration.json`); answered with `{"type": "reply", "name", "ok",
     /// "changed", "message"}` (`changed` false for a command that changed nothing, such as a
     /// second `disengage`).
-    fn command<'py>(&self, py: Python<'py>, cmd: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
-        let out = PyDict::new(py);
-        out.set_item("type", "reply")?;
+    fn command<'py>(&self, py: Python<'py>, cmd: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyAny>> {
         let name: Option<String> = cmd.get_item("name")?.map(|v| v.extract()).transpose()?;
-        out.set_item("name", name.clone())?;
         let parsed = match name.as_deref() {
             Some("estop") => Ok(Command::EmergencyStop(true)),
             Some("release_estop") => Ok(Command::EmergencyStop(false)),
@@ -283,10 +282,7 @@ impl PyLivePipeline {
             Ok(c) => apply(&mut lock(py, &self.pipeline), c, now),
             Err(message) => Reply { ok: false, changed: false, message },
         };
-        out.set_item("ok", reply.ok)?;
-        out.set_item("changed", reply.changed)?;
-        out.set_item("message", reply.message)?;
-        Ok(out)
+        to_py(py, &CommandReply { r#type: "reply", name, reply })
     }
 
     /// The calibration in use, as spec/session.md's `calibration.json` dict (None before one).
@@ -305,148 +301,10 @@ impl PyLivePipeline {
     }
 
     /// The whole state as plain Python values (see `hapsuit/commands/run.py` for its use).
-    fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn snapshot<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let now = self.clock.now_us();
-        let mut p = lock(py, &self.pipeline);
-        let d = PyDict::new(py);
-        d.set_item("t_s", now as f64 * 1e-6)?;
-        d.set_item("ticks", p.view.ticks)?;
-        // The newest tick's time, and each board's clock then (below): the simulation's truth is
-        // on the boards' clocks.
-        let tick_us = p.view.t_us;
-        d.set_item("tick_t_us", tick_us)?;
-        d.set_item("hold", p.view.hold.map(|h| h.describe()))?;
-        d.set_item("hold_ticks", p.view.hold_ticks)?;
-        d.set_item("estop", p.estop())?;
-        // Per arm: engaged, and why it holds (None while driven); the robot as last read.
-        let (engaged, hold) = (PyDict::new(py), PyDict::new(py));
-        for side in Side::BOTH {
-            engaged.set_item(side.name(), p.engagement.engaged(side))?;
-            hold.set_item(side.name(), p.engagement.hold(side).map(|h| h.describe()))?;
-        }
-        let teleop = PyDict::new(py);
-        teleop.set_item("engaged", engaged)?;
-        teleop.set_item("hold", hold)?;
-        teleop.set_item("estop", p.estop())?;
-        d.set_item("teleop", teleop)?;
-        let robot = PyDict::new(py);
-        robot.set_item("enabled", p.view.robot_enabled)?;
-        robot.set_item("error", p.engagement.robot_error())?;
-        d.set_item("robot", robot)?;
-        let boards = PyList::empty(py);
-        let ids: Vec<u8> = p.receiver.boards().keys().copied().collect();
-        for id in ids {
-            let b = p.receiver.board_mut(id).unwrap();
-            let s = b.stats.snapshot(now);
-            let e = PyDict::new(py);
-            e.set_item("id", id)?;
-            e.set_item("state", format!("{:?}", b.link.state()).to_lowercase())?;
-            e.set_item("rate_hz", s.rate_hz)?;
-            e.set_item("accepted", s.accepted)?;
-            e.set_item("lost", s.lost)?;
-            e.set_item("duplicated", s.duplicated)?;
-            e.set_item("late", s.late)?;
-            e.set_item("stale", s.stale)?;
-            e.set_item("rejected", s.rejected.total())?;
-            e.set_item("sessions", b.link.sessions())?;
-            e.set_item("battery_v", s.battery_v)?;
-            e.set_item("last_seen_s", s.last_seen_us.map(|t| t as f64 * 1e-6))?;
-            e.set_item("clock_synced", b.clock.map().is_some())?;
-            e.set_item("board_us_at_tick", b.clock.map().map(|m| m.host_to_board_us(tick_us)))?;
-            // The clock map: its error bound from the shortest round trip, and the board's drift.
-            e.set_item("clock_bound_us", b.clock.map().map(|m| m.asymmetry_bound_us))?;
-            e.set_item("clock_drift_ppm", b.clock.map().map(|m| m.board_drift_ppm()))?;
-            boards.append(e)?;
-        }
-        d.set_item("boards", boards)?;
-        let sensors = PyList::empty(py);
-        let q_torso_sensor = p.calibration.q_torso_sensor(&p.sensors);
-        let magcal = p.calibration.magcal();
-        for (k, s) in p.sensors.iter().enumerate() {
-            let e = PyDict::new(py);
-            e.set_item("segment", hapsuit_core::arm::Segment::ALL[k].name())?;
-            e.set_item("samples", s.samples)?;
-            e.set_item("q_earth_sensor", s.newest.map(|n| hapsuit_core::frames::quat_to_wxyz(&n.q_earth_sensor)))?;
-            e.set_item("age_s", s.newest.map(|n| (now - n.t_us) as f64 * 1e-6))?;
-            e.set_item("mag_disturbed", s.mag_disturbed)?;
-            e.set_item("mag_norm_ut", s.mag_norm_ut)?;
-            e.set_item("magcal_progress", magcal[k])?;
-            e.set_item("q_torso_sensor", q_torso_sensor[k].map(|q| hapsuit_core::frames::quat_to_wxyz(&q)))?;
-            sensors.append(e)?;
-        }
-        d.set_item("sensors", sensors)?;
-        let v = p.calibration.view();
-        let cal = PyDict::new(py);
-        cal.set_item("stage", v.stage)?;
-        cal.set_item("countdown_s", v.countdown_s)?;
-        cal.set_item("progress", v.progress)?;
-        cal.set_item("message", v.message)?;
-        cal.set_item("attempt", v.attempt)?;
-        cal.set_item("residual_rms_deg", v.residual_rms_deg.iter().map(|(s, r)| (s.name(), *r)).collect::<Vec<_>>())?;
-        d.set_item("calibration", cal)?;
-        // What the operator is asked for (spec/protocol.md, "Prompt"): the console prints it.
-        let prompt = p.current_prompt();
-        let pr = PyDict::new(py);
-        pr.set_item("step", hapsuit_runtime::pipeline::prompt::step_name(prompt.step))?;
-        pr.set_item("attempt", prompt.attempt)?;
-        pr.set_item("sides", Side::BOTH.into_iter().enumerate().filter(|(k, _)| prompt.sides & (1 << k) != 0).map(|(_, s)| s.name()).collect::<Vec<_>>())?;
-        d.set_item("prompt", pr)?;
-        let lat = PyDict::new(py);
-        for stage in Stage::ALL {
-            let s = p.latency.summary(stage);
-            lat.set_item(stage.name(), (s.count, s.p50_us, s.p99_us, s.max_us))?;
-        }
-        d.set_item("latency_us", lat)?;
-        // A robot in error reads nothing: `robot.error` says why, the arms' measured state is left out.
-        let state = p.backend.read_state().ok();
-        let arms = PyDict::new(py);
-        for (k, side) in Side::BOTH.into_iter().enumerate() {
-            let e = PyDict::new(py);
-            let a = &p.teleop.arms[k];
-            e.set_item("engaged", a.mapper.engaged)?;
-            e.set_item("wrist_torso_m", p.view.wrist_torso_m[k])?;
-            e.set_item("q_human_rad", p.view.q_human_rad[k].map(|q| q.to_vec()))?;
-            // The operator's arm now, held or not (the dashboard draws it whenever there is a
-            // calibration; `q_human_rad` is the teleoperation tick's, only while driving).
-            let live = p.calibration.result.as_ref().and_then(|c| solve_arm(&p.params.human[k], c, &p.sensors, now));
-            e.set_item("q_human_live_rad", live.map(|r| r.q_rad.to_vec()))?;
-            e.set_item("target_base_m", p.view.target_base_m[k])?;
-            e.set_item("target_base_wxyz", a.target_base.map(|t| hapsuit_core::frames::quat_to_wxyz(&t.rotation)))?;
-            e.set_item("q_cmd_rad", a.q_cmd_rad.clone())?;
-            if let Some(r) = state.as_ref().and_then(|s| s.arm(side)) {
-                e.set_item("q_rad", r.q_rad.clone())?;
-                e.set_item("gripper_opening_m", r.gripper_opening_m)?;
-                e.set_item("gripper_force_n", r.gripper_force_n)?;
-            }
-            e.set_item("pinch_x_f_m", p.pinch[k].x_f_m)?;
-            e.set_item("pinch_force_n", p.pinch[k].force_cmd_n)?;
-            e.set_item("setpoints_sent", p.pinch[k].setpoints_sent)?;
-            e.set_item("limit_hits", a.limit_hits)?;
-            arms.set_item(side.name(), e)?;
-        }
-        d.set_item("arms", arms)?;
-        d.set_item("safety_shortened", p.teleop.safety_shortened)?;
-        let objects = PyList::empty(py);
-        for (name, pos, held) in p.backend.objects() {
-            let e = PyDict::new(py);
-            e.set_item("name", &name)?;
-            e.set_item("position_m", pos)?;
-            e.set_item("held_by", held.map(|s| s.name()))?;
-            if let Some(pl) = self.placements.iter().find(|pl| pl.name == name) {
-                e.set_item("start_m", pl.start_m)?;
-                if let Some([tx, ty]) = pl.target_xy_m {
-                    let (end, start) = (Vector3::from(pos), Vector3::from(pl.start_m));
-                    let target = Vector3::new(tx, ty, end.z);
-                    e.set_item("target_m", [tx, ty])?;
-                    e.set_item("placement_error_m", (end.xy() - target.xy()).norm())?;
-                    e.set_item("moved_m", (end.xy() - start.xy()).norm())?;
-                    e.set_item("success", held.is_none() && pick_and_place_success(&start, &end, &target))?;
-                }
-            }
-            objects.append(e)?;
-        }
-        d.set_item("objects", objects)?;
-        Ok(d)
+        let s = snapshot(&mut lock(py, &self.pipeline), now, &self.placements);
+        to_py(py, &s)
     }
 }
 

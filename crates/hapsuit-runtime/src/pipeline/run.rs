@@ -116,7 +116,7 @@ pub enum Command {
 
 /// The answer to a command: `ok` false when it was refused, `changed` false when it changed
 /// nothing (a second disengage), and a message saying which.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
 pub struct Reply {
     pub ok: bool,
     pub changed: bool,
