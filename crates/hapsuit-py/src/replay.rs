@@ -3,17 +3,20 @@
 //! `record_stepped_run`, the simulated subject played into an in-process pipeline on a stepped
 //! clock (hapsuit-simsuit's `stepped`), which makes such recordings quickly and reproducibly.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use hapsuit_core::orientation::Method;
 use hapsuit_proto::SuitKey;
-use hapsuit_runtime::replay::{export, replay, ReplayOptions};
+use hapsuit_runtime::replay::{export, replay, KindDiff, ReplayOptions};
 use hapsuit_sim::subject::Scenario;
 use hapsuit_simsuit::stepped::{run_stepped, SteppedRun};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use serde::Serialize;
 
+use crate::convert::{to_py, Keyed};
 use crate::errors::value_error;
 
 /// Replays the recording at `path` with the suit's 32-byte `key` into the new recording `out`;
@@ -45,29 +48,37 @@ fn replay_recording<'py>(
     if let Some(e) = callback_error {
         return Err(e);
     }
-    let d = PyDict::new(py);
+    let view = ReplayView {
+        out: None,
+        recorded_method: r.recorded_method.name(),
+        method: r.method.name(),
+        complete: r.complete,
+        note: r.note.as_deref(),
+        datagrams: r.datagrams,
+        ticks: r.ticks,
+        params_warning: r.params_warning.as_deref(),
+        max_abs: r.comparison.max_abs(),
+        kinds: Keyed(r.comparison.kinds.iter().map(|(kind, k)| (kind.name(), k)).collect()),
+    };
+    let d = to_py(py, &view)?.cast_into::<PyDict>()?;
     d.set_item("out", &r.out)?;
-    d.set_item("recorded_method", r.recorded_method.name())?;
-    d.set_item("method", r.method.name())?;
-    d.set_item("complete", r.complete)?;
-    d.set_item("note", &r.note)?;
-    d.set_item("datagrams", r.datagrams)?;
-    d.set_item("ticks", r.ticks)?;
-    d.set_item("params_warning", &r.params_warning)?;
-    d.set_item("max_abs", r.comparison.max_abs())?;
-    let kinds = PyDict::new(py);
-    for (kind, k) in &r.comparison.kinds {
-        let e = PyDict::new(py);
-        e.set_item("matched", k.matched)?;
-        e.set_item("only_recorded", k.only_recorded)?;
-        e.set_item("only_replayed", k.only_replayed)?;
-        e.set_item("max_abs", k.max_abs)?;
-        e.set_item("rms", k.rms)?;
-        e.set_item("max_angle_deg", k.max_angle_deg)?;
-        kinds.set_item(kind.name(), e)?;
-    }
-    d.set_item("kinds", kinds)?;
     Ok(d)
+}
+
+/// `replay_recording`'s report. `out` is written in its place as a `pathlib.Path` after the
+/// conversion (serde has only strings for paths).
+#[derive(Serialize)]
+struct ReplayView<'a> {
+    out: Option<()>,
+    recorded_method: &'static str,
+    method: &'static str,
+    complete: bool,
+    note: Option<&'a str>,
+    datagrams: u64,
+    ticks: u64,
+    params_warning: Option<&'a str>,
+    max_abs: f64,
+    kinds: Keyed<&'a KindDiff>,
 }
 
 /// The files of a `hapsuit-session/1` folder made from the recording at `path` (no key needed):
@@ -75,22 +86,30 @@ fn replay_recording<'py>(
 /// live calibration succeeded), `samples` {sensor: count}, `arm_rows`, `phases` [(name, start_us,
 /// end_us)], `complete`.
 #[pyfunction]
-fn export_recording<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+fn export_recording<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>> {
     let e = export(&path).map_err(value_error)?;
-    let d = PyDict::new(py);
-    let files = PyDict::new(py);
-    files.set_item("session.toml", &e.session_toml)?;
-    files.set_item("imu.csv", &e.imu_csv)?;
-    files.set_item("arms.csv", &e.arms_csv)?;
+    let mut files = vec![("session.toml", &e.session_toml), ("imu.csv", &e.imu_csv), ("arms.csv", &e.arms_csv)];
     if let Some(c) = &e.calibration_json {
-        files.set_item("calibration.json", c)?;
+        files.push(("calibration.json", c));
     }
-    d.set_item("files", files)?;
-    d.set_item("samples", e.samples.iter().cloned().collect::<std::collections::BTreeMap<_, _>>())?;
-    d.set_item("arm_rows", e.arm_rows)?;
-    d.set_item("phases", e.phases.iter().map(|p| (p.name.clone(), p.start_us, p.end_us)).collect::<Vec<_>>())?;
-    d.set_item("complete", e.complete)?;
-    Ok(d)
+    let view = ExportView {
+        files: Keyed(files),
+        samples: e.samples.iter().map(|(s, n)| (s.as_str(), *n)).collect(),
+        arm_rows: e.arm_rows,
+        phases: e.phases.iter().map(|p| (p.name.as_str(), p.start_us, p.end_us)).collect(),
+        complete: e.complete,
+    };
+    to_py(py, &view)
+}
+
+/// `export_recording`'s answer.
+#[derive(Serialize)]
+struct ExportView<'a> {
+    files: Keyed<&'a String>,
+    samples: BTreeMap<&'a str, usize>,
+    arm_rows: usize,
+    phases: Vec<(&'a str, i64, i64)>,
+    complete: bool,
 }
 
 fn suit_key(key: &[u8]) -> PyResult<SuitKey> {
@@ -134,12 +153,20 @@ fn record_stepped_run<'py>(
     if let Some(e) = callback_error {
         return Err(e);
     }
-    let d = PyDict::new(py);
-    d.set_item("ticks", r.ticks)?;
-    d.set_item("calibrated_at_s", r.calibrated_at_s)?;
-    d.set_item("commanded_ticks", r.commanded_ticks)?;
+    let view = SteppedView { ticks: r.ticks, calibrated_at_s: r.calibrated_at_s, commanded_ticks: r.commanded_ticks.to_vec(), recording: None };
+    let d = to_py(py, &view)?.cast_into::<PyDict>()?;
     d.set_item("recording", r.recording)?;
     Ok(d)
+}
+
+/// `record_stepped_run`'s answer (`commanded_ticks` a list, as a `Vec`: serde writes arrays as
+/// tuples); `recording` is written in its place as a `pathlib.Path` after the conversion.
+#[derive(Serialize)]
+struct SteppedView {
+    ticks: u64,
+    calibrated_at_s: Option<f64>,
+    commanded_ticks: Vec<u64>,
+    recording: Option<()>,
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -90,7 +90,7 @@ impl Estimates {
 }
 
 /// One kind's comparison.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct KindDiff {
     pub matched: usize,
     /// Estimates only the recorded run has (a replay must reproduce every one).
