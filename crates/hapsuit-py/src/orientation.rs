@@ -3,12 +3,13 @@
 //! friendlier, per argument, in `hapsuit/orientation.py`); errors come back as ValueError.
 
 use hapsuit_core::frames::quat_to_wxyz;
-use hapsuit_core::orientation::{build, BatchInput, Estimator, EstimatorState, Method, OrientationEstimator, ParamValue, Params};
+use hapsuit_core::orientation::{build, BatchInput, Diagnostics, Estimator, EstimatorState, Method, OrientationEstimator, ParamValue, Params};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList, PyTuple};
+use serde::Serialize;
 
 use crate::convert::{from_py, to_py};
 use crate::errors::value_error;
@@ -242,48 +243,88 @@ impl PyOrientationFilter {
 
     /// Everything above and the calibration's counters, as a dict.
     #[getter]
-    fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = self.est.diagnostics();
-        let out = PyDict::new(py);
-        out.set_item("samples", d.samples)?;
-        out.set_item("acc_rejected", d.acc_rejected)?;
-        out.set_item("mag_rejected", d.mag_rejected)?;
-        if let Some(c) = d.mag_cal {
-            let cal = PyDict::new(py);
-            cal.set_item("offset_ut", c.offset_ut.to_vec())?;
-            cal.set_item("field_strength_ut", c.field_strength_ut)?;
-            cal.set_item("state", c.state.to_vec())?;
-            cal.set_item("covariance", c.covariance.iter().map(|r| r.to_vec()).collect::<Vec<_>>())?;
-            cal.set_item("converged", c.converged)?;
-            cal.set_item("updates", c.updates)?;
-            cal.set_item("skipped_slow", c.skipped_slow)?;
-            out.set_item("mag_cal", cal)?;
-        } else {
-            out.set_item("mag_cal", py.None())?;
+    fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &DiagnosticsView::from(&self.est.diagnostics()))
+    }
+}
+
+/// `OrientationFilter.diagnostics`: the core's [`Diagnostics`] with its arrays as `Vec`s (lists
+/// in Python; serde writes arrays as tuples), the hapsuit filter's fields in the dict's order and
+/// without `hard_iron_learned` (its `Serialize` is the state's, for `get_state`).
+#[derive(Serialize)]
+struct DiagnosticsView {
+    samples: u64,
+    acc_rejected: u64,
+    mag_rejected: u64,
+    mag_cal: Option<MagCalView>,
+    hapsuit: Option<HapsuitView>,
+}
+
+#[derive(Serialize)]
+struct MagCalView {
+    offset_ut: Vec<f64>,
+    field_strength_ut: f64,
+    state: Vec<f64>,
+    covariance: Vec<Vec<f64>>,
+    converged: bool,
+    updates: u64,
+    skipped_slow: u64,
+}
+
+#[derive(Serialize)]
+struct HapsuitView {
+    rest_samples: u64,
+    acc_saturated: u64,
+    rotation_unknown: u64,
+    recovering_samples: u64,
+    recovering: bool,
+    mag_disturbed: u64,
+    mag_used: u64,
+    hard_iron_relearnings: u64,
+    last_at_rest: bool,
+    last_acc_saturated: bool,
+    last_mag_disturbed: bool,
+    hard_iron_relearning: bool,
+    hard_iron_offset_ut: Option<Vec<f64>>,
+    field_strength_ut: f64,
+    hard_iron_excitation: f64,
+    gyr_bias_rad_s: Vec<f64>,
+}
+
+impl From<&Diagnostics> for DiagnosticsView {
+    fn from(d: &Diagnostics) -> Self {
+        Self {
+            samples: d.samples,
+            acc_rejected: d.acc_rejected,
+            mag_rejected: d.mag_rejected,
+            mag_cal: d.mag_cal.as_ref().map(|c| MagCalView {
+                offset_ut: c.offset_ut.to_vec(),
+                field_strength_ut: c.field_strength_ut,
+                state: c.state.to_vec(),
+                covariance: c.covariance.iter().map(|r| r.to_vec()).collect(),
+                converged: c.converged,
+                updates: c.updates,
+                skipped_slow: c.skipped_slow,
+            }),
+            hapsuit: d.hapsuit.as_ref().map(|h| HapsuitView {
+                rest_samples: h.rest_samples,
+                acc_saturated: h.acc_saturated,
+                rotation_unknown: h.rotation_unknown,
+                recovering_samples: h.recovering_samples,
+                recovering: h.recovering,
+                mag_disturbed: h.mag_disturbed,
+                mag_used: h.mag_used,
+                hard_iron_relearnings: h.hard_iron_relearnings,
+                last_at_rest: h.last_at_rest,
+                last_acc_saturated: h.last_acc_saturated,
+                last_mag_disturbed: h.last_mag_disturbed,
+                hard_iron_relearning: h.hard_iron_relearning,
+                hard_iron_offset_ut: h.hard_iron_offset_ut.map(|o| o.to_vec()),
+                field_strength_ut: h.field_strength_ut,
+                hard_iron_excitation: h.hard_iron_excitation,
+                gyr_bias_rad_s: h.gyr_bias_rad_s.to_vec(),
+            }),
         }
-        if let Some(h) = d.hapsuit {
-            let f = PyDict::new(py);
-            f.set_item("rest_samples", h.rest_samples)?;
-            f.set_item("acc_saturated", h.acc_saturated)?;
-            f.set_item("rotation_unknown", h.rotation_unknown)?;
-            f.set_item("recovering_samples", h.recovering_samples)?;
-            f.set_item("recovering", h.recovering)?;
-            f.set_item("mag_disturbed", h.mag_disturbed)?;
-            f.set_item("mag_used", h.mag_used)?;
-            f.set_item("hard_iron_relearnings", h.hard_iron_relearnings)?;
-            f.set_item("last_at_rest", h.last_at_rest)?;
-            f.set_item("last_acc_saturated", h.last_acc_saturated)?;
-            f.set_item("last_mag_disturbed", h.last_mag_disturbed)?;
-            f.set_item("hard_iron_relearning", h.hard_iron_relearning)?;
-            f.set_item("hard_iron_offset_ut", h.hard_iron_offset_ut.map(|o| o.to_vec()))?;
-            f.set_item("field_strength_ut", h.field_strength_ut)?;
-            f.set_item("hard_iron_excitation", h.hard_iron_excitation)?;
-            f.set_item("gyr_bias_rad_s", h.gyr_bias_rad_s.to_vec())?;
-            out.set_item("hapsuit", f)?;
-        } else {
-            out.set_item("hapsuit", py.None())?;
-        }
-        Ok(out)
     }
 }
 
