@@ -6,7 +6,7 @@ use hapsuit_core::arm::calibration::Calibration;
 use hapsuit_core::arm::evaluation::{compare, error_stats as core_error_stats};
 use hapsuit_core::arm::functional::{ArmVectors, GeometryMethod, GirdleModel};
 use hapsuit_core::arm::girdle::GirdleRhythm;
-use hapsuit_core::arm::process::{process_session, CalibrationSource, ProcessParams};
+use hapsuit_core::arm::process::{process_session, CalibrationSource, ProcessParams, SensorResult};
 use hapsuit_core::arm::{joint_angles, Side};
 use hapsuit_core::frames::{quat_from_wxyz, quat_to_wxyz};
 use hapsuit_core::session::{CalibrationFile, CALIBRATION_FORMAT};
@@ -15,16 +15,27 @@ use hapsuit_core::session::{parse_arms_csv, parse_imu_csv, write_arms_csv, Sessi
 use hapsuit_sim::imu::ErrorModel;
 use hapsuit_sim::recording::{Recording, SimConfig};
 use hapsuit_sim::subject::Scenario;
+use nalgebra::Vector3;
 use numpy::{IntoPyArray, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
+use serde::Serialize;
 
-use crate::convert::{from_py, to_py};
+use crate::convert::{from_py, to_py, Keyed};
 use crate::errors::value_error;
 
 fn side_of(name: &str) -> PyResult<Side> {
     Side::from_name(name).ok_or_else(|| PyValueError::new_err(format!("side must be 'left' or 'right', got '{name}'")))
+}
+
+/// `simulate_session`'s dict: the session's texts and the clipped samples per sensor.
+#[derive(Serialize)]
+struct SimulatedSession<'a> {
+    session_toml: String,
+    imu_csv: String,
+    truth_csv: String,
+    saturated: Keyed<usize, &'a str>,
 }
 
 /// Simulates a session; returns a dict with the texts of `session.toml`, `imu.csv`, `truth.csv`
@@ -38,16 +49,13 @@ fn simulate_session<'py>(py: Python<'py>, scenario: &str, seed: u64, task_s: f64
         return Err(PyValueError::new_err(format!("the task's duration must be positive, got {task_s} s")));
     }
     let rec = py.detach(|| Recording::simulate(&SimConfig { scenario, seed, task_s, errors }));
-    let d = PyDict::new(py);
-    d.set_item("session_toml", rec.session_toml())?;
-    d.set_item("imu_csv", rec.imu_csv())?;
-    d.set_item("truth_csv", rec.truth_csv())?;
-    let sat = PyDict::new(py);
-    for (s, n) in rec.body.sensors.iter().zip(&rec.saturated) {
-        sat.set_item(&s.name, *n)?;
-    }
-    d.set_item("saturated", sat)?;
-    Ok(d)
+    let view = SimulatedSession {
+        session_toml: rec.session_toml(),
+        imu_csv: rec.imu_csv(),
+        truth_csv: rec.truth_csv(),
+        saturated: Keyed(rec.body.sensors.iter().zip(&rec.saturated).map(|(s, n)| (s.name.as_str(), *n)).collect()),
+    };
+    Ok(to_py(py, &view)?.cast_into::<PyDict>()?)
 }
 
 /// A calibration as a dict: spec/session.md's `calibration.json` (hapsuit-core's `CalibrationFile`):
@@ -109,22 +117,141 @@ pub(crate) fn geometry_params(p: &mut ProcessParams, geometry: Option<&str>, off
     set_offline_steps(p, offline)
 }
 
+/// An arm's functional segment vectors; `girdle_gains` (elevation, protraction, retraction) only
+/// when the shoulder centre moves.
+#[derive(Serialize)]
+struct ArmVectorsView {
+    upperarm_sensor_m: Vec<f64>,
+    forearm_sensor_m: Vec<f64>,
+    residual_rms_m_s2: f64,
+    windows: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    girdle_gains: Option<Vec<f64>>,
+}
+
+/// Each arm's functional segment vectors keyed by side.
+fn arm_vectors_view(vectors: &[ArmVectors]) -> Keyed<ArmVectorsView> {
+    Keyed(
+        vectors
+            .iter()
+            .map(|v| {
+                let view = ArmVectorsView {
+                    upperarm_sensor_m: v.upperarm_sensor_m.as_slice().to_vec(),
+                    forearm_sensor_m: v.forearm_sensor_m.as_slice().to_vec(),
+                    residual_rms_m_s2: v.fit.residual_rms_m_s2,
+                    windows: v.fit.windows,
+                    girdle_gains: v.girdle.as_ref().map(|g| vec![g.elevation_per_rad, g.protraction_per_rad, g.retraction_per_rad]),
+                };
+                (v.side.name(), view)
+            })
+            .collect(),
+    )
+}
+
 /// Each arm's functional segment vectors, for the report: {side: {upperarm_sensor_m,
-/// forearm_sensor_m, residual_rms_m_s2, windows}}.
+/// forearm_sensor_m, residual_rms_m_s2, windows[, girdle_gains]}}.
 pub(crate) fn arm_vectors_dict<'py>(py: Python<'py>, vectors: &[ArmVectors]) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for v in vectors {
-        let e = PyDict::new(py);
-        e.set_item("upperarm_sensor_m", <[f64; 3]>::from(v.upperarm_sensor_m).to_vec())?;
-        e.set_item("forearm_sensor_m", <[f64; 3]>::from(v.forearm_sensor_m).to_vec())?;
-        e.set_item("residual_rms_m_s2", v.fit.residual_rms_m_s2)?;
-        e.set_item("windows", v.fit.windows)?;
-        if let Some(g) = &v.girdle {
-            e.set_item("girdle_gains", vec![g.elevation_per_rad, g.protraction_per_rad, g.retraction_per_rad])?;
+    Ok(to_py(py, &arm_vectors_view(vectors))?.cast_into::<PyDict>()?)
+}
+
+/// `process`'s dict but its `tracks` (numpy arrays, added after).
+#[derive(Serialize)]
+struct ProcessedView<'a> {
+    arms_csv: String,
+    rows: usize,
+    timings: Timings,
+    calibration: CalibrationFile,
+    geometry: &'static str,
+    arm_vectors: Keyed<ArmVectorsView>,
+    sensors: Keyed<SensorView, &'a str>,
+}
+
+/// Wall-clock time of each stage [s].
+#[derive(Serialize)]
+struct Timings {
+    parse_s: f64,
+    process_s: f64,
+    write_s: f64,
+}
+
+/// One sensor's diagnostics; the magnetometer's figures only when there is an offset (and a
+/// whole-session fit), the filter's counts only for the hapsuit method.
+#[derive(Serialize)]
+struct SensorView {
+    segment: String,
+    samples: usize,
+    gyro_bias_rad_s: Vec<f64>,
+    gyro_saturated: usize,
+    accel_saturated: usize,
+    acc_rejected: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mag_offset_ut: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mag_cal_converged: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mag_fit: Option<MagFitView>,
+    #[serde(flatten)]
+    filter: Option<FilterCounts>,
+}
+
+/// The whole-session hard-iron fit.
+#[derive(Serialize)]
+struct MagFitView {
+    offset_ut: Vec<f64>,
+    field_strength_ut: f64,
+    rms_ut: f64,
+    spread: f64,
+    used: usize,
+    trusted: bool,
+}
+
+/// The hapsuit filter's counts of samples.
+#[derive(Serialize)]
+struct FilterCounts {
+    acc_saturated_filter: u64,
+    mag_disturbed: u64,
+    rotation_unknown: u64,
+    recovering_samples: u64,
+}
+
+fn sensor_view(s: &SensorResult) -> SensorView {
+    // The offset removed: the whole-session fit's when trusted, else the fit's (when there is
+    // one) and the method's online one on top.
+    let online = s.diagnostics.mag_cal.as_ref().map(|m| (m.offset_ut, m.converged)).or_else(|| {
+        s.diagnostics.hapsuit.as_ref().and_then(|h| h.hard_iron_offset_ut.map(|o| (o, h.hard_iron_learned)))
+    });
+    let (mag_offset_ut, mag_cal_converged) = match (&s.mag_fit, online) {
+        (Some(f), _) if f.trusted => (Some(f.offset_ut), Some(true)),
+        (fit, Some((offset, converged))) => {
+            let start = fit.as_ref().map(|f| f.offset_ut).unwrap_or_else(Vector3::zeros);
+            (Some(start + Vector3::from(offset)), Some(converged))
         }
-        d.set_item(v.side.name(), e)?;
+        _ => (None, None),
+    };
+    SensorView {
+        segment: s.segment.name(),
+        samples: s.t_us.len(),
+        gyro_bias_rad_s: s.gyro_bias_rad_s.to_vec(),
+        gyro_saturated: s.gyro_saturated,
+        accel_saturated: s.accel_saturated,
+        acc_rejected: s.diagnostics.acc_rejected,
+        mag_offset_ut: mag_offset_ut.map(|o| o.as_slice().to_vec()),
+        mag_cal_converged,
+        mag_fit: s.mag_fit.as_ref().map(|f| MagFitView {
+            offset_ut: f.offset_ut.as_slice().to_vec(),
+            field_strength_ut: f.field_strength_ut,
+            rms_ut: f.rms_ut,
+            spread: f.spread,
+            used: f.used,
+            trusted: f.trusted,
+        }),
+        filter: s.diagnostics.hapsuit.as_ref().map(|h| FilterCounts {
+            acc_saturated_filter: h.acc_saturated,
+            mag_disturbed: h.mag_disturbed,
+            rotation_unknown: h.rotation_unknown,
+            recovering_samples: h.recovering_samples,
+        }),
     }
-    Ok(d)
 }
 
 /// Processes a session from the text of `session.toml` and the bytes of `imu.csv` with `method`
@@ -179,64 +306,19 @@ fn process<'py>(
         let t3 = std::time::Instant::now();
         Ok((out, text, [(t1 - t0).as_secs_f64(), (t2 - t1).as_secs_f64(), (t3 - t2).as_secs_f64()]))
     }).map_err(PyValueError::new_err)?;
-    let d = PyDict::new(py);
-    d.set_item("arms_csv", arms_csv)?;
-    d.set_item("rows", out.rows.len())?;
-    let t = PyDict::new(py);
-    t.set_item("parse_s", timings[0])?;
-    t.set_item("process_s", timings[1])?;
-    t.set_item("write_s", timings[2])?;
-    d.set_item("timings", t)?;
-    d.set_item("calibration", calibration_dict(py, &out.calibration)?)?;
-    d.set_item("geometry", p.geometry.name())?;
-    d.set_item("arm_vectors", arm_vectors_dict(py, &out.arm_vectors)?)?;
-    let sensors = PyDict::new(py);
-    for s in &out.sensors {
-        let e = PyDict::new(py);
-        e.set_item("segment", s.segment.name())?;
-        e.set_item("samples", s.t_us.len())?;
-        e.set_item("gyro_bias_rad_s", s.gyro_bias_rad_s.to_vec())?;
-        e.set_item("gyro_saturated", s.gyro_saturated)?;
-        e.set_item("accel_saturated", s.accel_saturated)?;
-        e.set_item("acc_rejected", s.diagnostics.acc_rejected)?;
-        // The offset removed: the whole-session fit's when trusted, else the fit's (when there is
-        // one) and the method's online one on top.
-        let online = s.diagnostics.mag_cal.as_ref().map(|m| (m.offset_ut, m.converged)).or_else(|| {
-            s.diagnostics.hapsuit.as_ref().and_then(|h| h.hard_iron_offset_ut.map(|o| (o, h.hard_iron_learned)))
-        });
-        match (&s.mag_fit, online) {
-            (Some(f), _) if f.trusted => {
-                e.set_item("mag_offset_ut", <[f64; 3]>::from(f.offset_ut).to_vec())?;
-                e.set_item("mag_cal_converged", true)?;
-            }
-            (fit, Some((offset, converged))) => {
-                let start = fit.as_ref().map(|f| f.offset_ut).unwrap_or_else(nalgebra::Vector3::zeros);
-                e.set_item("mag_offset_ut", <[f64; 3]>::from(start + nalgebra::Vector3::from(offset)).to_vec())?;
-                e.set_item("mag_cal_converged", converged)?;
-            }
-            _ => {}
-        }
-        if let Some(f) = &s.mag_fit {
-            let m = PyDict::new(py);
-            m.set_item("offset_ut", <[f64; 3]>::from(f.offset_ut).to_vec())?;
-            m.set_item("field_strength_ut", f.field_strength_ut)?;
-            m.set_item("rms_ut", f.rms_ut)?;
-            m.set_item("spread", f.spread)?;
-            m.set_item("used", f.used)?;
-            m.set_item("trusted", f.trusted)?;
-            e.set_item("mag_fit", m)?;
-        }
-        if let Some(h) = &s.diagnostics.hapsuit {
-            e.set_item("acc_saturated_filter", h.acc_saturated)?;
-            e.set_item("mag_disturbed", h.mag_disturbed)?;
-            e.set_item("rotation_unknown", h.rotation_unknown)?;
-            e.set_item("recovering_samples", h.recovering_samples)?;
-        }
-        sensors.set_item(&s.name, e)?;
-    }
-    d.set_item("sensors", sensors)?;
+    let view = ProcessedView {
+        arms_csv,
+        rows: out.rows.len(),
+        timings: Timings { parse_s: timings[0], process_s: timings[1], write_s: timings[2] },
+        calibration: CalibrationFile::new(&out.calibration),
+        geometry: p.geometry.name(),
+        arm_vectors: arm_vectors_view(&out.arm_vectors),
+        sensors: Keyed(out.sensors.iter().map(|s| (s.name.as_str(), sensor_view(s))).collect()),
+    };
+    let d = to_py(py, &view)?.cast_into::<PyDict>()?;
     // Each sensor's orientation track (sample instants [µs], [w, x, y, z] sensor to earth), to
-    // score against a truth of the boards' orientations.
+    // score against a truth of the boards' orientations; numpy arrays, so set here rather than in
+    // the view.
     let tracks = PyDict::new(py);
     for s in &out.sensors {
         let q: Vec<Vec<f64>> = s.q_earth_sensor.iter().map(|q| quat_to_wxyz(q).to_vec()).collect();
@@ -247,29 +329,43 @@ fn process<'py>(
     Ok(d)
 }
 
+/// One arm's figures from `evaluate_arms`, the trace split into lists.
+#[derive(Serialize)]
+struct ArmAccuracyView {
+    side: &'static str,
+    samples: usize,
+    wrist_rms_m: f64,
+    wrist_p95_m: f64,
+    wrist_max_m: f64,
+    joint_rmse_rad: Vec<f64>,
+    joint_samples: usize,
+    t_us: Vec<i64>,
+    wrist_reference_m: Vec<Vec<f64>>,
+    wrist_estimate_m: Vec<Vec<f64>>,
+}
+
 /// Compares an `arms.csv` with a reference over [start_us, end_us]: per arm a dict of wrist RMS,
 /// p95, max [m], joint RMSE [rad] and the wrist traces (t_us, reference, estimate).
 #[pyfunction]
-fn evaluate_arms<'py>(py: Python<'py>, estimate_csv: &[u8], reference_csv: &[u8], start_us: i64, end_us: i64) -> PyResult<Vec<Bound<'py, PyDict>>> {
+fn evaluate_arms<'py>(py: Python<'py>, estimate_csv: &[u8], reference_csv: &[u8], start_us: i64, end_us: i64) -> PyResult<Bound<'py, PyAny>> {
     let est = parse_arms_csv(estimate_csv, "arms.csv").map_err(value_error)?;
     let reference = parse_arms_csv(reference_csv, "truth.csv").map_err(value_error)?;
-    compare(&est, &reference, start_us, end_us)
+    let views: Vec<ArmAccuracyView> = compare(&est, &reference, start_us, end_us)
         .iter()
-        .map(|a| {
-            let d = PyDict::new(py);
-            d.set_item("side", a.side.name())?;
-            d.set_item("samples", a.samples)?;
-            d.set_item("wrist_rms_m", a.wrist_rms_m)?;
-            d.set_item("wrist_p95_m", a.wrist_p95_m)?;
-            d.set_item("wrist_max_m", a.wrist_max_m)?;
-            d.set_item("joint_rmse_rad", a.joint_rmse_rad.to_vec())?;
-            d.set_item("joint_samples", a.joint_samples)?;
-            d.set_item("t_us", a.trace.iter().map(|t| t.0).collect::<Vec<_>>())?;
-            d.set_item("wrist_reference_m", a.trace.iter().map(|t| t.1.to_vec()).collect::<Vec<_>>())?;
-            d.set_item("wrist_estimate_m", a.trace.iter().map(|t| t.2.to_vec()).collect::<Vec<_>>())?;
-            Ok(d)
+        .map(|a| ArmAccuracyView {
+            side: a.side.name(),
+            samples: a.samples,
+            wrist_rms_m: a.wrist_rms_m,
+            wrist_p95_m: a.wrist_p95_m,
+            wrist_max_m: a.wrist_max_m,
+            joint_rmse_rad: a.joint_rmse_rad.to_vec(),
+            joint_samples: a.joint_samples,
+            t_us: a.trace.iter().map(|t| t.0).collect(),
+            wrist_reference_m: a.trace.iter().map(|t| t.1.to_vec()).collect(),
+            wrist_estimate_m: a.trace.iter().map(|t| t.2.to_vec()).collect(),
         })
-        .collect()
+        .collect();
+    to_py(py, &views)
 }
 
 /// The summary of an error series (`hapsuit_core::arm::evaluation::error_stats`, the figures

@@ -12,10 +12,11 @@ pub fn to_py<'py, T: Serialize + ?Sized>(py: Python<'py>, value: &T) -> PyResult
     pythonize::pythonize(py, value).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
-/// (key, value) pairs written as a dict in their order (keys from names: per arm, per stage).
-pub struct Keyed<V>(pub Vec<(&'static str, V)>);
+/// (key, value) pairs written as a dict in their order (keys from names: per arm, per stage, per
+/// sensor).
+pub struct Keyed<V, K = &'static str>(pub Vec<(K, V)>);
 
-impl<V: Serialize> Serialize for Keyed<V> {
+impl<V: Serialize, K: Serialize> Serialize for Keyed<V, K> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.collect_map(self.0.iter().map(|(k, v)| (k, v)))
     }
