@@ -18,42 +18,80 @@ use hapsuit_simsuit::world::WorldConfig;
 use hapsuit_simsuit::{run, SuitConfig, SuitReport};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
+use serde::Serialize;
 
+use crate::convert::to_py;
 use crate::errors::value_error;
 
+/// `sim_suit`'s dict: the run's account, each board's counts flattened (`offered` is what the
+/// network was handed).
+#[derive(Serialize)]
+struct ReportView<'a> {
+    duration_s: f64,
+    task_ik_error_m: f64,
+    grasps: &'a [(String, f64, f64)],
+    start_us: i64,
+    task_start_s: Option<f64>,
+    clutch_presses_s: &'a [f64],
+    task_done: bool,
+    boards: Vec<BoardView<'a>>,
+}
+
+#[derive(Serialize)]
+struct BoardView<'a> {
+    name: &'a str,
+    board_id: u8,
+    local_addr: String,
+    clock_offset_us: f64,
+    clock_drift_ppm: f64,
+    samples: u64,
+    data_packets: u64,
+    offered: u64,
+    lost: u64,
+    lost_in_bursts: u64,
+    duplicated: u64,
+    reordered: u64,
+    connections: u64,
+    rx_ok: u64,
+    rx_rejected: u64,
+    setpoints: u64,
+}
+
 fn report_dict<'py>(py: Python<'py>, r: &SuitReport) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("duration_s", r.duration_s)?;
-    d.set_item("task_ik_error_m", r.task_ik_error_m)?;
-    d.set_item("grasps", r.grasps.clone())?;
-    d.set_item("start_us", r.start_us)?;
-    d.set_item("task_start_s", r.task_start_s)?;
-    d.set_item("clutch_presses_s", r.clutch_presses_s.clone())?;
-    d.set_item("task_done", r.task_done)?;
-    let boards = PyList::empty(py);
-    for b in &r.boards {
-        let e = PyDict::new(py);
-        e.set_item("name", &b.name)?;
-        e.set_item("board_id", b.board_id)?;
-        e.set_item("local_addr", b.local_addr.to_string())?;
-        e.set_item("clock_offset_us", b.clock.offset_us)?;
-        e.set_item("clock_drift_ppm", b.clock.drift_ppm)?;
-        e.set_item("samples", b.samples)?;
-        e.set_item("data_packets", b.data_packets)?;
-        e.set_item("offered", b.net.received)?;
-        e.set_item("lost", b.net.lost)?;
-        e.set_item("lost_in_bursts", b.net.lost_in_bursts)?;
-        e.set_item("duplicated", b.net.duplicated)?;
-        e.set_item("reordered", b.net.reordered)?;
-        e.set_item("connections", b.connections)?;
-        e.set_item("rx_ok", b.rx_ok)?;
-        e.set_item("rx_rejected", b.rx_rejected)?;
-        e.set_item("setpoints", b.setpoints)?;
-        boards.append(e)?;
-    }
-    d.set_item("boards", boards)?;
-    Ok(d)
+    let boards = r
+        .boards
+        .iter()
+        .map(|b| BoardView {
+            name: &b.name,
+            board_id: b.board_id,
+            local_addr: b.local_addr.to_string(),
+            clock_offset_us: b.clock.offset_us,
+            clock_drift_ppm: b.clock.drift_ppm,
+            samples: b.samples,
+            data_packets: b.data_packets,
+            offered: b.net.received,
+            lost: b.net.lost,
+            lost_in_bursts: b.net.lost_in_bursts,
+            duplicated: b.net.duplicated,
+            reordered: b.net.reordered,
+            connections: b.connections,
+            rx_ok: b.rx_ok,
+            rx_rejected: b.rx_rejected,
+            setpoints: b.setpoints,
+        })
+        .collect();
+    let view = ReportView {
+        duration_s: r.duration_s,
+        task_ik_error_m: r.task_ik_error_m,
+        grasps: &r.grasps,
+        start_us: r.start_us,
+        task_start_s: r.task_start_s,
+        clutch_presses_s: &r.clutch_presses_s,
+        task_done: r.task_done,
+        boards,
+    };
+    Ok(to_py(py, &view)?.cast_into::<PyDict>()?)
 }
 
 /// What the operator sees of the robot, read from standard input: one [`RobotView`] per line of
