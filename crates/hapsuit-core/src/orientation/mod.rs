@@ -16,6 +16,7 @@ pub mod batch;
 pub mod diagnostics;
 pub mod error;
 pub mod estimator;
+pub mod magcal_progress;
 pub mod method;
 pub mod offline;
 pub mod paper;
