@@ -16,8 +16,9 @@ pub const MAG_UNDISTURBED_UT: (f64, f64) = (20.0, 70.0);
 /// from the rates either side (trapezoid). A longer gap is a board that was away: its rotation
 /// is not integrated (one period's step at the new rate). Either way the estimator is told the
 /// rotation is uncertain (a method that can tell checks it against the next magnetometer
-/// reading, and recovers from its references if it was lost). (Cutting a 200 ms burst's gap to 100 ms, as before, dropped half the
-/// rotation across it: 4.6° at 1 rad/s, which the heading's τ_mag = 15 s took that long to undo.)
+/// reading, and recovers from its references if it was lost). (Cutting a 200 ms burst's gap to
+/// 100 ms, as before, dropped half the rotation across it: 5.7° at 1 rad/s, which the heading's
+/// τ_mag = 15 s took that long to undo.)
 const MAX_BRIDGED_S: f64 = 0.5;
 /// A step longer than this many of the board's periods lost samples.
 const LOST_SAMPLE_STEPS: f64 = 1.5;
